@@ -1,0 +1,68 @@
+# areq: attention-based randomized ensemble multi-agent Q-learning on the GAP environment.
+cmake_minimum_required(VERSION 3.18)
+project(areq LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(AREQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(AREQ_ENV_ONLY "Build only the environment library, its tests and the env CLI (no LibTorch)" OFF)
+option(AREQ_BUILD_TESTS "Build the tests" ON)
+
+find_package(Threads REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+
+# Warnings and sanitizers as per-target options (STYLE 11).
+add_library(areq_options INTERFACE)
+target_compile_options(areq_options INTERFACE -Wall -Wextra)
+if(AREQ_SANITIZE)
+  target_compile_options(areq_options INTERFACE -fsanitize=address,undefined -fno-omit-frame-pointer
+                                                -fno-sanitize-recover=undefined)
+  target_link_options(areq_options INTERFACE -fsanitize=address,undefined)
+endif()
+
+# env/: the GAP environment, plain C++17 (DESIGN §1-2).
+add_library(areq_env STATIC
+  src/env/grid.cc
+  src/env/maze_generator.cc
+  src/env/distance_field.cc
+  src/env/scenario.cc
+  src/env/gap_env.cc
+  src/env/episode_record.cc
+  src/env/worker_pool.cc
+  src/env/env_pool.cc)
+target_include_directories(areq_env PUBLIC src)
+target_link_libraries(areq_env PUBLIC Threads::Threads nlohmann_json::nlohmann_json
+                               PRIVATE areq_options)
+
+# config/: YAML configs and overrides.
+add_library(areq_config STATIC src/config/scenario_loader.cc)
+target_link_libraries(areq_config PUBLIC areq_env yaml-cpp PRIVATE areq_options)
+target_compile_definitions(areq_config PRIVATE
+  AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
+
+# bench/: benchmarks and the naive reference implementation they compare against.
+add_library(areq_bench STATIC
+  src/bench/naive_observation.cc
+  src/bench/env_bench.cc)
+target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
+
+# app/: the `areq` command-line tool.
+add_executable(areq
+  src/app/main.cc
+  src/app/cmd_rollout.cc
+  src/app/cmd_bench.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+
+if(AREQ_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

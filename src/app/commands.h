@@ -1,0 +1,17 @@
+// The `areq` subcommands (DESIGN §1 app/): each registers its options on a CLI11 subcommand and
+// returns the callback that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace areq {
+
+using Command = std::function<int()>;
+
+// `areq rollout`: random-policy episodes as episode records (DESIGN §2), optional ASCII render.
+Command add_rollout_command(CLI::App& app);
+// `areq bench env`: env-step throughput of the fast path and of the naive reference.
+Command add_bench_command(CLI::App& app);
+
+}  // namespace areq

@@ -1,0 +1,215 @@
+// Scenario YAML loading and overrides (DESIGN §2; STYLE 4).
+#include "config/scenario_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cstdlib>
+#include <filesystem>
+#include <sstream>
+
+#ifndef AREQ_SOURCE_CONFIG_DIR
+#define AREQ_SOURCE_CONFIG_DIR ""
+#endif
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string node_text(const YAML::Node& v) {
+  YAML::Emitter e;
+  e << YAML::Flow << v;
+  return e.c_str();
+}
+
+[[noreturn]] void bad_type(const std::string& source, const std::string& key,
+                           const YAML::Node& value, const std::string& expected) {
+  throw ConfigError(source + ": " + key + " = " + node_text(value) + " is invalid: expected " +
+                    expected);
+}
+
+int as_int(const YAML::Node& v, const std::string& source, const std::string& key) {
+  if (v.IsScalar()) {
+    const std::string text = v.Scalar();
+    char* end = nullptr;
+    const long value = std::strtol(text.c_str(), &end, 10);
+    if (!text.empty() && *end == '\0' && value >= -2147483647L && value <= 2147483647L)
+      return static_cast<int>(value);
+  }
+  bad_type(source, key, v, "an integer");
+}
+
+double as_double(const YAML::Node& v, const std::string& source, const std::string& key) {
+  if (v.IsScalar()) {
+    const std::string text = v.Scalar();
+    char* end = nullptr;
+    const double value = std::strtod(text.c_str(), &end);
+    if (!text.empty() && *end == '\0') return value;
+  }
+  bad_type(source, key, v, "a number");
+}
+
+std::string as_string(const YAML::Node& v, const std::string& source, const std::string& key) {
+  if (!v.IsScalar()) bad_type(source, key, v, "a string");
+  return v.Scalar();
+}
+
+// A number, or [min, max].
+template <typename T, typename Parse>
+void as_range(const YAML::Node& v, const std::string& source, const std::string& key, T& lo,
+              T& hi, Parse parse) {
+  if (v.IsSequence()) {
+    if (v.size() != 2) bad_type(source, key, v, "a number or a list [min, max]");
+    lo = parse(v[0], source, key);
+    hi = parse(v[1], source, key);
+  } else {
+    lo = hi = parse(v, source, key);
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& scenario_keys() {
+  static const std::vector<std::string> keys = {
+      "name",          "n_agents",        "n_goals",      "size",
+      "density",       "wall_components", "go_straight",  "map_file",
+      "fov",           "max_local_goals", "episode_limit", "reward_step",
+      "reward_goal",   "reward_collision", "max_map_attempts"};
+  return keys;
+}
+
+void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Node& v,
+                      const std::string& src) {
+  MazeParams& m = c.maze;
+  if (key == "name") c.name = as_string(v, src, key);
+  else if (key == "n_agents") c.n_agents = as_int(v, src, key);
+  else if (key == "n_goals") c.n_goals = as_int(v, src, key);
+  else if (key == "size") as_range(v, src, key, m.size_min, m.size_max, as_int);
+  else if (key == "density") as_range(v, src, key, m.density_min, m.density_max, as_double);
+  else if (key == "wall_components")
+    as_range(v, src, key, m.wall_components_min, m.wall_components_max, as_int);
+  else if (key == "go_straight") m.go_straight = as_double(v, src, key);
+  else if (key == "map_file") c.map_file = v.IsNull() ? "" : as_string(v, src, key);
+  else if (key == "fov") c.fov = as_int(v, src, key);
+  else if (key == "max_local_goals") c.max_local_goals = as_int(v, src, key);
+  else if (key == "episode_limit") c.episode_limit = as_int(v, src, key);
+  else if (key == "reward_step") c.reward_step = as_double(v, src, key);
+  else if (key == "reward_goal") c.reward_goal = as_double(v, src, key);
+  else if (key == "reward_collision") c.reward_collision = as_double(v, src, key);
+  else if (key == "max_map_attempts") c.max_map_attempts = as_int(v, src, key);
+  else {
+    std::string known;
+    for (const auto& k : scenario_keys()) known += (known.empty() ? "" : ", ") + k;
+    throw ConfigError(src + ": unknown scenario key '" + key + "' (known keys: " + known + ")");
+  }
+}
+
+void apply_scenario_override(ScenarioConfig& config, const std::string& assignment) {
+  const size_t eq = assignment.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw ConfigError("--set '" + assignment + "' is invalid: expected key=value");
+  }
+  const std::string key = assignment.substr(0, eq);
+  YAML::Node value;
+  try {
+    value = YAML::Load(assignment.substr(eq + 1));
+  } catch (const YAML::Exception& e) {
+    throw ConfigError("--set " + assignment + ": cannot parse the value: " + e.msg);
+  }
+  set_scenario_key(config, key, value, "--set");
+}
+
+ScenarioConfig load_scenario_file(const std::string& path) {
+  YAML::Node root;
+  try {
+    root = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    throw ConfigError("cannot open scenario file '" + path + "'");
+  } catch (const YAML::Exception& e) {
+    throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
+  }
+  ScenarioConfig config;
+  config.name = fs::path(path).stem().string();
+  if (root.IsNull()) return config;
+  if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of scenario keys");
+  for (const auto& item : root) {
+    const std::string key = item.first.as<std::string>();
+    set_scenario_key(config, key, item.second, path);
+  }
+  if (!config.map_file.empty() && fs::path(config.map_file).is_relative()) {
+    const fs::path beside = fs::path(path).parent_path() / config.map_file;
+    if (fs::exists(beside)) config.map_file = beside.string();
+  }
+  return config;
+}
+
+std::vector<std::string> config_dirs() {
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("AREQ_CONFIG_DIR"); env && *env) dirs.emplace_back(env);
+  dirs.emplace_back("configs");
+  if (std::string(AREQ_SOURCE_CONFIG_DIR).size() > 0) dirs.emplace_back(AREQ_SOURCE_CONFIG_DIR);
+  return dirs;
+}
+
+ScenarioConfig load_scenario(const std::string& name_or_path,
+                             const std::vector<std::string>& overrides) {
+  std::string path;
+  if (fs::is_regular_file(name_or_path)) {
+    path = name_or_path;
+  } else {
+    for (const auto& dir : config_dirs()) {
+      const fs::path candidate = fs::path(dir) / "scenarios" / (name_or_path + ".yaml");
+      if (fs::is_regular_file(candidate)) {
+        path = candidate.string();
+        break;
+      }
+    }
+  }
+  if (path.empty()) {
+    std::vector<std::string> known;
+    for (const auto& dir : config_dirs()) {
+      std::error_code ec;
+      for (const auto& entry : fs::directory_iterator(fs::path(dir) / "scenarios", ec))
+        if (entry.path().extension() == ".yaml") known.push_back(entry.path().stem().string());
+    }
+    std::sort(known.begin(), known.end());
+    known.erase(std::unique(known.begin(), known.end()), known.end());
+    std::string list;
+    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
+    throw ConfigError("unknown scenario '" + name_or_path + "': not a file, and not one of [" +
+                      list + "]");
+  }
+  ScenarioConfig config = load_scenario_file(path);
+  for (const auto& o : overrides) apply_scenario_override(config, o);
+  validate_scenario(config, path);
+  return config;
+}
+
+std::string scenario_to_yaml(const ScenarioConfig& c) {
+  YAML::Emitter e;
+  e << YAML::BeginMap;
+  e << YAML::Key << "name" << YAML::Value << c.name;
+  e << YAML::Key << "n_agents" << YAML::Value << c.n_agents;
+  e << YAML::Key << "n_goals" << YAML::Value << c.n_goals;
+  e << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.maze.size_min
+    << c.maze.size_max << YAML::EndSeq;
+  e << YAML::Key << "density" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << c.maze.density_min << c.maze.density_max << YAML::EndSeq;
+  e << YAML::Key << "wall_components" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << c.maze.wall_components_min << c.maze.wall_components_max << YAML::EndSeq;
+  e << YAML::Key << "go_straight" << YAML::Value << c.maze.go_straight;
+  e << YAML::Key << "map_file" << YAML::Value << c.map_file;
+  e << YAML::Key << "fov" << YAML::Value << c.fov;
+  e << YAML::Key << "max_local_goals" << YAML::Value << c.max_local_goals;
+  e << YAML::Key << "episode_limit" << YAML::Value << c.episode_limit;
+  e << YAML::Key << "reward_step" << YAML::Value << c.reward_step;
+  e << YAML::Key << "reward_goal" << YAML::Value << c.reward_goal;
+  e << YAML::Key << "reward_collision" << YAML::Value << c.reward_collision;
+  e << YAML::Key << "max_map_attempts" << YAML::Value << c.max_map_attempts;
+  e << YAML::EndMap;
+  return std::string(e.c_str()) + "\n";
+}
+
+}  // namespace areq

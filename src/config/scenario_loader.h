@@ -1,0 +1,46 @@
+// Scenario configs from YAML (DESIGN §2, STYLE 4 "declared, validated parameters"): named
+// scenarios live in configs/scenarios/NAME.yaml; every key is declared here with its type, an
+// unknown or mistyped key is an error naming the key and the file, and `--set key=value`
+// overrides use the same declarations.
+#pragma once
+
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "env/scenario.h"
+
+namespace YAML {
+class Node;
+}
+
+namespace areq {
+
+// The scenario keys, in the order they are documented and written.
+const std::vector<std::string>& scenario_keys();
+
+// Sets one key from a YAML value; `source` names where it came from in error messages.
+// Range keys (size, density, wall_components) take a number or a two-element list [min, max].
+void set_scenario_key(ScenarioConfig& config, const std::string& key, const YAML::Node& value,
+                      const std::string& source);
+
+// Applies "key=value" (value parsed as YAML, e.g. `size=[10,40]`).
+void apply_scenario_override(ScenarioConfig& config, const std::string& assignment);
+
+// Reads a scenario YAML file on top of the defaults of ScenarioConfig. A relative `map_file`
+// is taken relative to the YAML file's folder.
+ScenarioConfig load_scenario_file(const std::string& path);
+
+// Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the source tree's
+// configs/ (compiled in).
+std::vector<std::string> config_dirs();
+
+// `name_or_path` is a YAML file path or the name of a file in configs/scenarios/. Unknown names
+// are an error listing the known ones. The result is validated.
+ScenarioConfig load_scenario(const std::string& name_or_path,
+                             const std::vector<std::string>& overrides = {});
+
+// The scenario as YAML text (every key), for run folders and `--help` output.
+std::string scenario_to_yaml(const ScenarioConfig& config);
+
+}  // namespace areq

@@ -1,0 +1,71 @@
+// Episode records (DESIGN §2): one JSON object per episode, one episode per line of a .jsonl
+// file, holding the map, the start positions and every step's actions, resulting positions,
+// collected goal ids, colliding agent ids and reward. Replays, the viewer and independent checks
+// read them.
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "env/gap_env.h"
+
+namespace areq {
+
+struct StepRecord {
+  std::vector<int32_t> actions;
+  std::vector<Cell> agents;  // positions after the step
+  std::vector<int> collected;
+  std::vector<int> collisions;
+  double reward = 0.0;
+};
+
+struct EpisodeRecord {
+  uint64_t seed = 0;
+  std::vector<std::string> grid;  // '#' wall, '.' free
+  std::vector<Cell> agents;       // start positions
+  std::vector<Cell> goals;
+  std::vector<StepRecord> steps;
+  bool terminated = false;
+
+  int rows() const { return static_cast<int>(grid.size()); }
+  int cols() const { return grid.empty() ? 0 : static_cast<int>(grid[0].size()); }
+};
+
+// Builds a record while an episode runs: start() right after reset, add_step() after each step.
+class EpisodeRecorder {
+ public:
+  void start(const GapEnv& env);
+  void add_step(const GapEnv& env, const StepResult& result);
+  const EpisodeRecord& record() const { return record_; }
+
+ private:
+  EpisodeRecord record_;
+};
+
+// One line of JSON, without the newline.
+std::string to_json_line(const EpisodeRecord& record);
+// Parses one line; throws std::invalid_argument naming `where` on malformed input.
+EpisodeRecord parse_json_line(const std::string& line, const std::string& where);
+// Reads every record of a .jsonl file; errors name the file and the 1-based line.
+std::vector<EpisodeRecord> load_records(const std::string& path);
+
+// Appends lines to a .jsonl file safely: everything is written to `path + ".tmp"` and renamed
+// onto `path` by close(), so an interrupted run never leaves a half-written file behind.
+class JsonlWriter {
+ public:
+  explicit JsonlWriter(std::string path);
+  ~JsonlWriter();  // closes (renames) if close() was not called
+  JsonlWriter(const JsonlWriter&) = delete;
+  JsonlWriter& operator=(const JsonlWriter&) = delete;
+  void write_line(const std::string& line);
+  void close();
+
+ private:
+  std::string path_, tmp_path_;
+  std::ofstream out_;
+  bool closed_ = false;
+};
+
+}  // namespace areq

@@ -43,7 +43,8 @@ target_link_libraries(areq_env PUBLIC Threads::Threads nlohmann_json::nlohmann_j
                                PRIVATE areq_options)
 
 # config/: YAML configs and overrides.
-add_library(areq_config STATIC src/config/scenario_loader.cc)
+add_library(areq_config STATIC src/config/yaml_values.cc src/config/scenario_loader.cc
+                               src/config/run_config.cc)
 target_link_libraries(areq_config PUBLIC areq_env yaml-cpp PRIVATE areq_options)
 target_compile_definitions(areq_config PRIVATE
   AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
@@ -54,13 +55,40 @@ add_library(areq_bench STATIC
   src/bench/env_bench.cc)
 target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
 
-# app/: the `areq` command-line tool.
+if(NOT AREQ_ENV_ONLY)
+  find_package(Torch REQUIRED)
+  # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).
+  add_library(areq_nn STATIC
+    src/nn/ensemble_head.cc
+    src/nn/embedders.cc
+    src/nn/agent_net.cc
+    src/nn/mixers.cc)
+  target_include_directories(areq_nn PUBLIC src)
+  target_link_libraries(areq_nn PUBLIC ${TORCH_LIBRARIES} PRIVATE areq_options)
+  add_library(areq_learn STATIC
+    src/learn/episode_buffer.cc
+    src/learn/obs_tensors.cc
+    src/learn/q_learner.cc)
+  target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE areq_options)
+  # run/: training loop, evaluation, metrics, checkpoints (DESIGN §4-5).
+  add_library(areq_run STATIC
+    src/run/episode_runner.cc
+    src/run/metrics_log.cc
+    src/run/trainer.cc)
+  target_link_libraries(areq_run PUBLIC areq_learn PRIVATE areq_options)
+endif()
+
+# app/: the `areq` command-line tool (needs the learner, so not in AREQ_ENV_ONLY builds).
+if(NOT AREQ_ENV_ONLY)
 add_executable(areq
   src/app/main.cc
   src/app/cmd_rollout.cc
-  src/app/cmd_bench.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+  src/app/cmd_bench.cc
+  src/app/cmd_train.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_run CLI11::CLI11
+                                   areq_options)
 set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+endif()
 
 if(AREQ_BUILD_TESTS)
   enable_testing()

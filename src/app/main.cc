@@ -11,6 +11,8 @@ int main(int argc, char** argv) {
   std::map<std::string, areq::Command> commands;
   commands["rollout"] = areq::add_rollout_command(app);
   commands["bench"] = areq::add_bench_command(app);
+  commands["train"] = areq::add_train_command(app);
+  commands["eval"] = areq::add_eval_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

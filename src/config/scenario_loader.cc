@@ -1,6 +1,8 @@
 // Scenario YAML loading and overrides (DESIGN §2; STYLE 4).
 #include "config/scenario_loader.h"
 
+#include "config/yaml_values.h"
+
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
@@ -18,55 +20,33 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string node_text(const YAML::Node& v) {
-  YAML::Emitter e;
-  e << YAML::Flow << v;
-  return e.c_str();
-}
-
-[[noreturn]] void bad_type(const std::string& source, const std::string& key,
-                           const YAML::Node& value, const std::string& expected) {
-  throw ConfigError(source + ": " + key + " = " + node_text(value) + " is invalid: expected " +
-                    expected);
-}
-
-int as_int(const YAML::Node& v, const std::string& source, const std::string& key) {
-  if (v.IsScalar()) {
-    const std::string text = v.Scalar();
-    char* end = nullptr;
-    const long value = std::strtol(text.c_str(), &end, 10);
-    if (!text.empty() && *end == '\0' && value >= -2147483647L && value <= 2147483647L)
-      return static_cast<int>(value);
-  }
-  bad_type(source, key, v, "an integer");
-}
-
-double as_double(const YAML::Node& v, const std::string& source, const std::string& key) {
-  if (v.IsScalar()) {
-    const std::string text = v.Scalar();
-    char* end = nullptr;
-    const double value = std::strtod(text.c_str(), &end);
-    if (!text.empty() && *end == '\0') return value;
-  }
-  bad_type(source, key, v, "a number");
-}
-
-std::string as_string(const YAML::Node& v, const std::string& source, const std::string& key) {
-  if (!v.IsScalar()) bad_type(source, key, v, "a string");
-  return v.Scalar();
-}
-
 // A number, or [min, max].
 template <typename T, typename Parse>
 void as_range(const YAML::Node& v, const std::string& source, const std::string& key, T& lo,
               T& hi, Parse parse) {
   if (v.IsSequence()) {
-    if (v.size() != 2) bad_type(source, key, v, "a number or a list [min, max]");
+    if (v.size() != 2)
+      throw ConfigError(source + ": " + key + " = " + yaml_text(v) +
+                        " is invalid: expected a number or a list [min, max]");
     lo = parse(v[0], source, key);
     hi = parse(v[1], source, key);
   } else {
     lo = hi = parse(v, source, key);
   }
+}
+
+int as_int(const YAML::Node& v, const std::string& source, const std::string& key) {
+  const int64_t value = yaml_int(v, source, key);
+  if (value < -2147483647LL || value > 2147483647LL)
+    throw ConfigError(source + ": " + key + " = " + yaml_text(v) +
+                      " is invalid: expected a 32-bit integer");
+  return static_cast<int>(value);
+}
+double as_double(const YAML::Node& v, const std::string& source, const std::string& key) {
+  return yaml_double(v, source, key);
+}
+std::string as_string(const YAML::Node& v, const std::string& source, const std::string& key) {
+  return yaml_string(v, source, key);
 }
 
 }  // namespace
@@ -107,17 +87,8 @@ void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Nod
 }
 
 void apply_scenario_override(ScenarioConfig& config, const std::string& assignment) {
-  const size_t eq = assignment.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw ConfigError("--set '" + assignment + "' is invalid: expected key=value");
-  }
-  const std::string key = assignment.substr(0, eq);
-  YAML::Node value;
-  try {
-    value = YAML::Load(assignment.substr(eq + 1));
-  } catch (const YAML::Exception& e) {
-    throw ConfigError("--set " + assignment + ": cannot parse the value: " + e.msg);
-  }
+  std::string key;
+  const YAML::Node value = parse_set_value(assignment, key);
   set_scenario_key(config, key, value, "--set");
 }
 

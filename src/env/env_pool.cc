@@ -65,10 +65,16 @@ void EnvPool::reset() {
   });
 }
 
-void EnvPool::step(const int32_t* actions) {
+void EnvPool::set_next_episode(int64_t e) {
+  if (e < 0) throw std::invalid_argument("set_next_episode: e = " + std::to_string(e) + " < 0");
+  for (auto& next : next_episode_) next = e;
+}
+
+void EnvPool::step(const int32_t* actions, const uint8_t* active) {
   const int n = spec().n_agents;
   // Check every action first, so a bad one leaves the whole pool untouched.
   for (size_t a = 0; a < static_cast<size_t>(num_envs()) * n; ++a) {
+    if (active && !active[a / n]) continue;
     if (actions[a] < 0 || actions[a] >= kNumActions) {
       throw std::invalid_argument("action [" + std::to_string(a / n) + ", " +
                                   std::to_string(a % n) + "] is " + std::to_string(actions[a]) +
@@ -76,8 +82,9 @@ void EnvPool::step(const int32_t* actions) {
                                   ")");
     }
   }
-  workers_.parallel_for(num_envs(), [this, actions, n](int begin, int end) {
+  workers_.parallel_for(num_envs(), [this, actions, active, n](int begin, int end) {
     for (int j = begin; j < end; ++j) {
+      if (active && !active[j]) continue;
       GapEnv& env = *envs_[j];
       if (env.done()) {
         reset_env(j);

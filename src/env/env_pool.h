@@ -47,7 +47,11 @@ class EnvPool {
   // Starts the next episode in every env (the first call starts episode 0).
   void reset();
   // One step of every env; `actions` is [B, n] row-major (see the auto-reset rule above).
-  void step(const int32_t* actions);
+  // With `active` ([B], optional), envs whose flag is 0 are left exactly as they are: neither
+  // stepped nor reset, their buffer rows unchanged (a runner collecting one episode per env).
+  void step(const int32_t* actions, const uint8_t* active = nullptr);
+  // Makes every env's next episode index `e` (resuming a run: its pool restarts where it was).
+  void set_next_episode(int64_t e);
 
   const PoolBuffers& buffers() const { return buffers_; }
   const GapEnv& env(int j) const { return *envs_[j]; }

@@ -140,14 +140,50 @@ void GapEnv::begin_episode() {
           grid_.blocked(r, c) ? 1.0f : 0.0f;
 
   if (compute_fields_) {
-    const int g = spec_.n_goals;
-    geodesic_.resize(static_cast<size_t>(cells) * g);
-    for (int k = 0; k < g; ++k) {
-      bfs_distance_field(grid_, goals_[k], bfs_field_, bfs_queue_);
-      for (int c = 0; c < cells; ++c) geodesic_[static_cast<size_t>(c) * g + k] = bfs_field_[c];
-    }
+    compute_geodesic();
   } else {
     geodesic_.clear();
+  }
+}
+
+// The same BFS as bfs_distance_field (distance_field.h), specialised for speed: it runs on a
+// copy of the map with a one-cell blocked ring (no bounds checks, no divisions) and writes each
+// distance straight into the [cell][goal] table.
+void GapEnv::compute_geodesic() {
+  const int rows = grid_.rows(), cols = grid_.cols(), g = spec_.n_goals;
+  const int pc = cols + 2, padded = (rows + 2) * pc;
+  geodesic_.assign(static_cast<size_t>(grid_.num_cells()) * g, kUnreachable);
+  ring_to_cell_.assign(static_cast<size_t>(padded), -1);
+  std::vector<uint8_t> blocked(static_cast<size_t>(padded), 1);
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      blocked[(r + 1) * pc + c + 1] = grid_.blocked(r, c);
+      ring_to_cell_[(r + 1) * pc + c + 1] = grid_.index(r, c);
+    }
+  bfs_queue_.resize(static_cast<size_t>(padded));
+  const int offsets[4] = {-pc, pc, -1, 1};
+  for (int k = 0; k < g; ++k) {
+    bfs_seen_ = blocked;
+    int32_t* queue = bfs_queue_.data();
+    int head = 0, tail = 0;
+    const int start = (goals_[k].row + 1) * pc + goals_[k].col + 1;
+    bfs_seen_[start] = 1;
+    queue[tail++] = start;
+    // Level by level, so the distance is a counter rather than a per-cell array.
+    for (int32_t level = 0; head < tail; ++level) {
+      const int level_end = tail;
+      for (; head < level_end; ++head) {
+        const int p = queue[head];
+        geodesic_[static_cast<size_t>(ring_to_cell_[p]) * g + k] = level;
+        for (int d = 0; d < 4; ++d) {
+          const int q = p + offsets[d];
+          if (!bfs_seen_[q]) {
+            bfs_seen_[q] = 1;
+            queue[tail++] = q;
+          }
+        }
+      }
+    }
   }
 }
 

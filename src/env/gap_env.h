@@ -97,6 +97,7 @@ class GapEnv {
 
  private:
   void begin_episode();  // shared tail of reset and reset_to
+  void compute_geodesic();  // one BFS per goal into geodesic_
   void write_agent_view(int agent, float* local_map, float* local_goals, int32_t* count,
                         float* goal_dist, float* state_map) const;
 
@@ -127,7 +128,9 @@ class GapEnv {
   std::vector<int32_t> target_;     // target cell index per agent
   std::vector<uint8_t> moving_;     // 1 while the agent still moves this step
   std::vector<int32_t> claims_;     // per cell: number of movers targeting it
-  std::vector<int32_t> bfs_queue_, bfs_field_;
+  std::vector<int32_t> bfs_queue_;
+  std::vector<uint8_t> bfs_seen_;     // (rows + 2) x (cols + 2): blocked, off-grid or visited
+  std::vector<int32_t> ring_to_cell_;  // (rows + 2) x (cols + 2) index -> grid index
   std::vector<int> last_collected_, last_collisions_;
   std::vector<int32_t> last_actions_;
   mutable std::vector<std::pair<int, int>> goal_scratch_;  // (squared distance, goal id)

@@ -1,0 +1,133 @@
+// `areq train` and `areq eval` (DESIGN §4-5): train a preset, resume a run, evaluate a run's
+// checkpoint on its fixed test episodes.
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "app/commands.h"
+#include "config/run_config.h"
+#include "run/trainer.h"
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct TrainOptions {
+  std::string config = "areq";
+  std::string scenario;
+  std::vector<std::string> overrides;
+  long long seed = -1;
+  std::string out;
+  std::string resume;
+  bool quiet = false;
+};
+
+int run_train(const TrainOptions& opt) {
+  if (!opt.resume.empty()) {
+    if (!opt.overrides.empty() || !opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
+      throw ConfigError("--resume continues a run with its saved config.yaml; drop --set, "
+                        "--scenario, --seed and --out");
+    const RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
+    Trainer trainer(config, opt.resume, /*resume=*/true, TrainerOptions{!opt.quiet});
+    const RoundSummary s = trainer.run();
+    std::cout << nlohmann::json({{"run", trainer.run_dir()}, {"test_success_rate", s.success_rate},
+                                 {"test_goals_found_mean", s.goals_found_mean}})
+                     .dump()
+              << "\n";
+    return 0;
+  }
+  ConfigRequest request;
+  request.preset = opt.config;
+  request.scenario = opt.scenario;
+  request.overrides = opt.overrides;
+  if (opt.seed >= 0) request.overrides.push_back("seed=" + std::to_string(opt.seed));
+  const RunConfig config = load_run_config(request);
+  const std::string run_dir = opt.out.empty() ? default_run_dir(config) : opt.out;
+  if (!opt.out.empty() && fs::exists(fs::path(run_dir) / "config.yaml"))
+    throw ConfigError("--out " + run_dir + " already holds a run; use --resume " + run_dir +
+                      " to continue it, or another folder");
+  Trainer trainer(config, run_dir, /*resume=*/false, TrainerOptions{!opt.quiet});
+  const RoundSummary s = trainer.run();
+  std::cout << nlohmann::json({{"run", trainer.run_dir()}, {"test_success_rate", s.success_rate},
+                               {"test_goals_found_mean", s.goals_found_mean}})
+                   .dump()
+            << "\n";
+  return 0;
+}
+
+struct EvalOptions {
+  std::string run;
+  long long checkpoint = -1;
+  int episodes = -1;
+  std::string record;
+};
+
+int run_eval(const EvalOptions& opt) {
+  const RunConfig config = load_resolved_config((fs::path(opt.run) / "config.yaml").string());
+  std::string ckpt;
+  if (opt.checkpoint >= 0) {
+    ckpt = (fs::path(opt.run) / "checkpoints" / std::to_string(opt.checkpoint)).string();
+    if (!fs::exists(fs::path(ckpt) / "trainer_state.json"))
+      throw ConfigError("--checkpoint " + std::to_string(opt.checkpoint) + ": no checkpoint at " +
+                        ckpt);
+  } else {
+    ckpt = latest_checkpoint(opt.run);
+    if (ckpt.empty()) throw ConfigError("--run " + opt.run + ": no checkpoint in it");
+  }
+  apply_thread_settings(config);
+  const torch::Device device =
+      config.device == "cuda" ? torch::Device(torch::kCUDA) : torch::Device(torch::kCPU);
+  QLearner learner(config, make_spec(config.env), device, 0);
+  learner.load(ckpt);
+  const int episodes = opt.episodes > 0 ? opt.episodes : config.test_nepisode;
+  std::vector<EpisodeRecord> records;
+  const RoundSummary s = evaluate(learner, config, episodes, opt.record.empty() ? nullptr : &records);
+  if (!opt.record.empty()) {
+    JsonlWriter writer(opt.record);
+    for (const auto& r : records) writer.write_line(to_json_line(r));
+    writer.close();
+  }
+  std::cout << nlohmann::json({{"run", opt.run},
+                               {"checkpoint", fs::path(ckpt).filename().string()},
+                               {"episodes", s.episodes},
+                               {"test_goals_found_mean", s.goals_found_mean},
+                               {"test_success_rate", s.success_rate},
+                               {"test_return_mean", s.return_mean},
+                               {"test_ep_length_mean", s.ep_length_mean},
+                               {"test_collisions_mean", s.collisions_mean}})
+                   .dump()
+            << "\n";
+  return 0;
+}
+
+}  // namespace
+
+Command add_train_command(CLI::App& app) {
+  auto opt = std::make_shared<TrainOptions>();
+  CLI::App* sub = app.add_subcommand("train", "Train a preset (AREQ, baselines, ablations)");
+  sub->add_option("--config", opt->config, "Preset name (configs/NAME.yaml) or YAML file")
+      ->capture_default_str();
+  sub->add_option("--scenario", opt->scenario, "Scenario name or YAML file (overrides the preset)");
+  sub->add_option("--set", opt->overrides,
+                  "Override a key: key=value, env.KEY=VALUE for scenario keys (repeatable)");
+  sub->add_option("--seed", opt->seed, "Run seed (overrides the config)");
+  sub->add_option("--out", opt->out, "Run folder (default results/<name>__seed<k>__<time>)");
+  sub->add_option("--resume", opt->resume, "Continue the run in this folder from its last checkpoint");
+  sub->add_flag("--quiet", opt->quiet, "No progress lines");
+  return [opt] { return run_train(*opt); };
+}
+
+Command add_eval_command(CLI::App& app) {
+  auto opt = std::make_shared<EvalOptions>();
+  CLI::App* sub = app.add_subcommand("eval", "Greedy evaluation of a run's checkpoint");
+  sub->add_option("--run", opt->run, "Run folder")->required();
+  sub->add_option("--checkpoint", opt->checkpoint, "t_env of the checkpoint (default: the last)");
+  sub->add_option("--episodes", opt->episodes, "Test episodes (default: the run's test_nepisode)");
+  sub->add_option("--record", opt->record, "Write the episodes as episode records (.jsonl)");
+  return [opt] { return run_eval(*opt); };
+}
+
+}  // namespace areq

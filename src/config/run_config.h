@@ -1,0 +1,94 @@
+// The configuration of a training/evaluation run (DESIGN §3-5), pymarl-style: YAML layers
+// configs/default.yaml <- scenario <- preset <- --set key=value. Every key is declared once in
+// run_config.cc with its type; default.yaml holds every default (none are hidden in code: a key
+// missing after layering is an error), an unknown key is an error naming the key and the file,
+// and the fully resolved config is what a run folder's config.yaml holds.
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "env/scenario.h"
+
+namespace areq {
+
+struct RunConfig {
+  std::string name;      // preset name
+  std::string scenario;  // scenario name or path it was resolved from
+  ScenarioConfig env;    // the resolved scenario
+  uint64_t seed = 0;
+  std::string device;
+
+  // Agent network.
+  std::string agent;
+  int embed_dim = 0;
+  int ensemble_size = 0;
+  int ensemble_subset = 0;
+  int rnn_hidden_dim = 0;
+  bool obs_agent_id = false;
+  bool obs_last_action = false;
+
+  // Mixer.
+  std::string mixer;
+  std::vector<std::string> state_parts;
+  int mixing_embed_dim = 0;
+  int hypernet_embed = 0;
+  int qplex_num_kernel = 0;
+
+  // Learning.
+  double gamma = 0;
+  std::string optimizer;
+  double lr = 0;
+  double optim_alpha = 0;
+  double optim_eps = 0;
+  double grad_norm_clip = 0;
+  int target_update_interval = 0;
+  bool double_q = false;
+
+  // Replay and schedule.
+  int buffer_size = 0;
+  int batch_size = 0;
+  int batch_size_run = 0;
+  int utd = 0;
+  int64_t t_max = 0;
+  double epsilon_start = 0;
+  double epsilon_finish = 0;
+  int64_t epsilon_anneal_time = 0;
+
+  // Evaluation, logging, checkpoints.
+  int64_t test_interval = 0;
+  int test_nepisode = 0;
+  int64_t log_interval = 0;
+  int64_t save_interval = 0;
+  bool save_buffer = false;
+  std::string results_dir;
+
+  // Threads.
+  int torch_threads = 0;
+  int env_threads = 0;
+};
+
+// Where a config comes from.
+struct ConfigRequest {
+  std::string preset;                  // preset name (configs/NAME.yaml) or YAML path; "" = none
+  std::string scenario;                // overrides the preset's `scenario` when not empty
+  std::vector<std::string> overrides;  // "key=value"; "env.key=value" for scenario keys
+};
+
+// Layers default.yaml <- scenario <- preset <- overrides and validates the result.
+RunConfig load_run_config(const ConfigRequest& request);
+
+// Reads a resolved config.yaml (as written by run_config_to_yaml) — for eval and resume.
+RunConfig load_resolved_config(const std::string& path);
+
+// Every key, env section included, as YAML.
+std::string run_config_to_yaml(const RunConfig& config);
+
+// Throws ConfigError naming the first impossible value.
+void validate_run_config(const RunConfig& config, const std::string& source);
+
+// The names of the presets found in the config folders (configs/*.yaml except default.yaml).
+std::vector<std::string> known_presets();
+
+}  // namespace areq

@@ -1,0 +1,116 @@
+// Observation embedders (paper §5.1 eq. 4, fig. 2a; DESIGN §3).
+#include "nn/embedders.h"
+
+#include <cmath>
+
+namespace areq {
+
+namespace {
+int64_t conv_side(int64_t fov) { return (fov - 3) / 2 + 1; }
+constexpr int64_t kConvChannels = 16;
+constexpr int64_t kGoalDistDim = 8;
+}  // namespace
+
+LocalMapEncoderImpl::LocalMapEncoderImpl(const EmbedderOptions& o) {
+  conv_ = register_module(
+      "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(2, kConvChannels, 3).stride(2)));
+  const int64_t side = conv_side(o.fov);
+  fc_ = register_module(
+      "fc", torch::nn::Linear(kConvChannels * side * side + o.extra_dim, o.embed_dim));
+}
+
+torch::Tensor LocalMapEncoderImpl::forward(const ObsBatch& obs) {
+  torch::Tensor x = torch::relu(conv_->forward(obs.local_map)).flatten(1);
+  if (obs.extra.defined()) x = torch::cat({x, obs.extra}, 1);
+  return torch::relu(fc_->forward(x));
+}
+
+AttentionEmbedderImpl::AttentionEmbedderImpl(const EmbedderOptions& o) : options_(o) {
+  const int64_t d = o.embed_dim, N = o.members;
+  local_map_ = register_module("local_map", LocalMapEncoder(o));
+  goal_token_ = register_module("goal_token", torch::nn::Linear(2, d));
+  goal_dist_ = register_module("goal_dist", torch::nn::Linear(kGoalDistDim, d));
+  query_ = register_module("query", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
+  key_ = register_module("key", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
+  value_ = register_module("value", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
+  // Offset of FOV cell (y, x) from the agent, divided by R exactly as the env writes it.
+  const int64_t F = o.fov, R = F / 2;
+  torch::Tensor offsets = torch::empty({F * F, 2});
+  auto acc = offsets.accessor<float, 2>();
+  for (int64_t y = 0; y < F; ++y)
+    for (int64_t x = 0; x < F; ++x) {
+      acc[y * F + x][0] = static_cast<float>(y - R) / static_cast<float>(R);
+      acc[y * F + x][1] = static_cast<float>(x - R) / static_cast<float>(R);
+    }
+  offsets_ = register_buffer("offsets", offsets);
+}
+
+torch::Tensor AttentionEmbedderImpl::goal_token_mask(const ObsBatch& obs) const {
+  const int64_t M = obs.rows(), K = options_.max_local_goals, F = options_.fov, R = F / 2;
+  // FOV index of each goal row; rows past the count point at a spare column F*F.
+  const torch::Tensor cell = torch::round(obs.local_goals * static_cast<double>(R)).to(torch::kLong) + R;
+  torch::Tensor index = cell.select(2, 0) * F + cell.select(2, 1);  // [M, K]
+  const torch::Tensor valid =
+      torch::arange(K, obs.goal_count.options()).unsqueeze(0) < obs.goal_count.unsqueeze(1);
+  index = torch::where(valid, index, torch::full_like(index, F * F));
+  torch::Tensor mask = torch::zeros({M, F * F + 1}, obs.local_map.options().dtype(torch::kBool));
+  mask.scatter_(1, index, true);
+  return mask.narrow(1, 0, F * F);
+}
+
+Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
+  const int64_t M = obs.rows(), d = options_.embed_dim, N = options_.members;
+  const int64_t T = options_.fov * options_.fov;
+  const double scale = 1.0 / std::sqrt(static_cast<double>(d));
+  const torch::Tensor e_lm = local_map_->forward(obs);                       // [M, d]
+  const torch::Tensor e_gd = torch::relu(goal_dist_->forward(obs.goal_dist));  // [M, d]
+  // A goal token's embedding depends only on its offset, one of the T FOV cells: embed and
+  // project the T possible tokens once, then score every row against all of them and mask out
+  // the cells without a shown goal. Exactly the attention over the row's own tokens.
+  const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));  // [T, d]
+  const torch::Tensor k_tok = key_->forward(e_tok).view({T, N, d}).permute({1, 2, 0});  // [N, d, T]
+  const torch::Tensor v_tok = value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
+  const torch::Tensor q = query_->forward(e_lm).view({M, N, d}).permute({1, 0, 2});  // [N, M, d]
+  const torch::Tensor k_gd = key_->forward(e_gd).view({M, N, d}).permute({1, 0, 2});
+  const torch::Tensor v_gd = value_->forward(e_gd).view({M, N, d}).permute({1, 0, 2});
+
+  const torch::Tensor scores_tok = torch::bmm(q, k_tok) * scale;                   // [N, M, T]
+  const torch::Tensor score_gd = (q * k_gd).sum(-1, /*keepdim=*/true) * scale;    // [N, M, 1]
+  const torch::Tensor mask = goal_token_mask(obs).unsqueeze(0);                   // [1, M, T]
+  const torch::Tensor logits = torch::cat(
+      {scores_tok.masked_fill(mask.logical_not(), -std::numeric_limits<float>::infinity()),
+       score_gd}, -1);
+  const torch::Tensor attn = torch::softmax(logits, -1);                          // [N, M, T+1]
+  const torch::Tensor e_goal =
+      torch::bmm(attn.narrow(2, 0, T), v_tok) + attn.narrow(2, T, 1) * v_gd;  // [N, M, d]
+  return Embedding{e_lm, e_goal};
+}
+
+FcEmbedderImpl::FcEmbedderImpl(const EmbedderOptions& o) : options_(o) {
+  local_map_ = register_module("local_map", LocalMapEncoder(o));
+  fc_ = register_module("fc", torch::nn::Linear(o.embed_dim + 2 * o.max_local_goals + kGoalDistDim,
+                                                o.members * o.embed_dim));
+}
+
+Embedding FcEmbedderImpl::forward(const ObsBatch& obs) {
+  const int64_t M = obs.rows(), d = options_.embed_dim, N = options_.members;
+  const torch::Tensor e_lm = local_map_->forward(obs);
+  const torch::Tensor x = torch::cat({e_lm, obs.local_goals.reshape({M, -1}), obs.goal_dist}, 1);
+  const torch::Tensor members = torch::relu(fc_->forward(x)).view({M, N, d}).permute({1, 0, 2});
+  return Embedding{e_lm, members};
+}
+
+int64_t FlatEmbedderImpl::shared_dim() const {
+  return 2 * options_.fov * options_.fov + 2 * options_.max_local_goals + kGoalDistDim +
+         options_.extra_dim;
+}
+
+Embedding FlatEmbedderImpl::forward(const ObsBatch& obs) {
+  const int64_t M = obs.rows();
+  std::vector<torch::Tensor> parts = {obs.local_map.reshape({M, -1}),
+                                      obs.local_goals.reshape({M, -1}), obs.goal_dist};
+  if (obs.extra.defined()) parts.push_back(obs.extra);
+  return Embedding{torch::cat(parts, 1), torch::Tensor()};
+}
+
+}  // namespace areq

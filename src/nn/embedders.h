@@ -1,0 +1,92 @@
+// Observation embedders, the first half of an agent network (paper §5.1, fig. 2a; DESIGN §3).
+// Each turns an ObsBatch into the inputs of the ensemble heads: a part every member sees
+// (`shared`, [M, shared_dim]) and a part per member (`member`, [N, M, member_dim]).
+//  - attention (AREQ): e_lm from a small CNN is the query; the local-goal tokens and the
+//    goal-distribution token give keys and values; head h's output is member h's input, and
+//    e_lm is shared, so member h sees e^h = [e_lm, e_goal^h] (eq. 4).
+//  - fc (AREQ-wo-atten): the same inputs through fully-connected layers into N embeddings.
+//  - flat (pymarl's rnn agent): the flattened observation, shared by every member.
+#pragma once
+
+#include <torch/torch.h>
+
+#include "nn/obs_batch.h"
+
+namespace areq {
+
+struct Embedding {
+  torch::Tensor shared;  // [M, shared_dim] or undefined
+  torch::Tensor member;  // [N, M, member_dim] or undefined
+};
+
+struct EmbedderOptions {
+  int64_t fov = 11;
+  int64_t max_local_goals = 16;
+  int64_t extra_dim = 0;    // one-hot id / last action width
+  int64_t embed_dim = 64;   // d
+  int64_t members = 1;      // N (= attention heads)
+};
+
+class EmbedderImpl : public torch::nn::Module {
+ public:
+  virtual Embedding forward(const ObsBatch& obs) = 0;
+  virtual int64_t shared_dim() const = 0;
+  virtual int64_t member_dim() const = 0;
+};
+
+// The local-map CNN shared by the attention and fc embedders: conv 3x3 stride 2 (2 -> 16
+// channels), ReLU, FC to d (with the extra features appended), ReLU.
+class LocalMapEncoderImpl : public torch::nn::Module {
+ public:
+  explicit LocalMapEncoderImpl(const EmbedderOptions& options);
+  torch::Tensor forward(const ObsBatch& obs);
+
+ private:
+  torch::nn::Conv2d conv_{nullptr};
+  torch::nn::Linear fc_{nullptr};
+};
+TORCH_MODULE(LocalMapEncoder);
+
+class AttentionEmbedderImpl : public EmbedderImpl {
+ public:
+  explicit AttentionEmbedderImpl(const EmbedderOptions& options);
+  Embedding forward(const ObsBatch& obs) override;
+  int64_t shared_dim() const override { return options_.embed_dim; }
+  int64_t member_dim() const override { return options_.embed_dim; }
+
+  // [M, fov*fov] true where the row has a (shown) local goal at that offset of the FOV.
+  torch::Tensor goal_token_mask(const ObsBatch& obs) const;
+
+ private:
+  EmbedderOptions options_;
+  LocalMapEncoder local_map_{nullptr};
+  torch::nn::Linear goal_token_{nullptr}, goal_dist_{nullptr};
+  torch::nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr};
+  torch::Tensor offsets_;  // [fov*fov, 2]: every FOV offset, as the env encodes it
+};
+
+class FcEmbedderImpl : public EmbedderImpl {
+ public:
+  explicit FcEmbedderImpl(const EmbedderOptions& options);
+  Embedding forward(const ObsBatch& obs) override;
+  int64_t shared_dim() const override { return options_.embed_dim; }
+  int64_t member_dim() const override { return options_.embed_dim; }
+
+ private:
+  EmbedderOptions options_;
+  LocalMapEncoder local_map_{nullptr};
+  torch::nn::Linear fc_{nullptr};
+};
+
+class FlatEmbedderImpl : public EmbedderImpl {
+ public:
+  explicit FlatEmbedderImpl(const EmbedderOptions& options) : options_(options) {}
+  Embedding forward(const ObsBatch& obs) override;
+  int64_t shared_dim() const override;
+  int64_t member_dim() const override { return 0; }
+
+ private:
+  EmbedderOptions options_;
+};
+
+}  // namespace areq

@@ -1,0 +1,94 @@
+// metrics.csv / metrics.jsonl (DESIGN §4-5).
+#include "run/metrics_log.h"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+const std::vector<std::string>& MetricsLog::default_columns() {
+  static const std::vector<std::string> columns = {
+      "t_env", "episodes", "updates", "epsilon",
+      "test_goals_found_mean", "test_success_rate", "test_return_mean", "test_ep_length_mean",
+      "test_collisions_mean",
+      "goals_found_mean", "success_rate", "return_mean", "ep_length_mean", "collisions_mean",
+      "loss", "td_error_abs", "q_taken_mean", "target_mean", "grad_norm",
+      "steps_per_s", "updates_per_s", "wall_time_s", "time_collect_s", "time_update_s",
+      "time_eval_s"};
+  return columns;
+}
+
+namespace {
+// Rewrites `path` keeping the header and the lines whose t_env (first field / key) <= limit.
+void truncate_file(const fs::path& path, int64_t limit, bool csv) {
+  if (!fs::exists(path)) return;
+  std::ifstream in(path);
+  std::ostringstream kept;
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    double t = 0;
+    if (csv) {
+      if (first) {
+        kept << line << "\n";
+        first = false;
+        continue;
+      }
+      t = std::stod(line.substr(0, line.find(',')));
+    } else {
+      t = nlohmann::json::parse(line).at("t_env").get<double>();
+    }
+    if (t <= static_cast<double>(limit)) kept << line << "\n";
+  }
+  const fs::path tmp = path.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << kept.str();
+  }
+  fs::rename(tmp, path);
+}
+}  // namespace
+
+MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns,
+                       int64_t keep_until)
+    : columns_(std::move(columns)) {
+  const fs::path csv_path = fs::path(dir) / "metrics.csv";
+  const fs::path jsonl_path = fs::path(dir) / "metrics.jsonl";
+  if (keep_until >= 0) {
+    truncate_file(csv_path, keep_until, true);
+    truncate_file(jsonl_path, keep_until, false);
+  }
+  const bool has_header = fs::exists(csv_path) && fs::file_size(csv_path) > 0;
+  csv_.open(csv_path, std::ios::app);
+  jsonl_.open(jsonl_path, std::ios::app);
+  if (!csv_ || !jsonl_) throw std::runtime_error("cannot write metrics in '" + dir + "'");
+  if (!has_header) {
+    for (size_t i = 0; i < columns_.size(); ++i) csv_ << (i ? "," : "") << columns_[i];
+    csv_ << "\n" << std::flush;
+  }
+}
+
+void MetricsLog::write(const std::map<std::string, double>& row) {
+  nlohmann::json j = nlohmann::json::object();
+  for (size_t i = 0; i < columns_.size(); ++i) {
+    const auto it = row.find(columns_[i]);
+    csv_ << (i ? "," : "");
+    if (it != row.end() && std::isfinite(it->second)) {
+      char buf[64];
+      std::snprintf(buf, sizeof(buf), "%.10g", it->second);
+      csv_ << buf;
+      j[columns_[i]] = it->second;
+    }
+  }
+  csv_ << "\n" << std::flush;
+  jsonl_ << j.dump() << "\n" << std::flush;
+}
+
+}  // namespace areq

@@ -49,7 +49,7 @@ target_link_libraries(areq_config PUBLIC areq_env yaml-cpp PRIVATE areq_options)
 target_compile_definitions(areq_config PRIVATE
   AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
 
-# bench/: benchmarks and the naive reference implementation they compare against.
+# bench/: benchmarks and the naive reference implementations they compare against.
 add_library(areq_bench STATIC
   src/bench/naive_observation.cc
   src/bench/env_bench.cc)
@@ -74,8 +74,14 @@ if(NOT AREQ_ENV_ONLY)
   add_library(areq_run STATIC
     src/run/episode_runner.cc
     src/run/metrics_log.cc
-    src/run/trainer.cc)
-  target_link_libraries(areq_run PUBLIC areq_learn PRIVATE areq_options)
+    src/run/trainer.cc
+    src/run/threads.cc)
+  target_link_libraries(areq_run PUBLIC areq_learn ${CMAKE_DL_LIBS} PRIVATE areq_options)
+  add_library(areq_learner_bench STATIC
+    src/bench/flops.cc
+    src/bench/pymarl_qmix.cc
+    src/bench/learner_bench.cc)
+  target_link_libraries(areq_learner_bench PUBLIC areq_run PRIVATE areq_options)
 endif()
 
 # app/: the `areq` command-line tool (needs the learner, so not in AREQ_ENV_ONLY builds).
@@ -85,7 +91,7 @@ add_executable(areq
   src/app/cmd_rollout.cc
   src/app/cmd_bench.cc
   src/app/cmd_train.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_run CLI11::CLI11
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_learner_bench CLI11::CLI11
                                    areq_options)
 set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 endif()

@@ -51,5 +51,6 @@ save_buffer: false        # include the replay buffer in checkpoints
 results_dir: results
 
 # Threads (DESIGN §6)
-torch_threads: 1          # LibTorch intra-op threads
+torch_threads: 1          # LibTorch intra-op threads (OpenMP)
+blas_threads: 0           # OpenBLAS threads for the GEMMs (0: OpenBLAS's own default)
 env_threads: 1            # EnvPool worker threads

@@ -4,11 +4,12 @@
 
 #include "app/commands.h"
 #include "bench/env_bench.h"
+#include "bench/learner_bench.h"
 
 namespace areq {
 
 Command add_bench_command(CLI::App& app) {
-  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (env)");
+  CLI::App* bench = app.add_subcommand("bench", "Benchmarks (env, learner)");
   bench->require_subcommand(1);
   auto opt = std::make_shared<EnvBenchOptions>();
   CLI::App* env = bench->add_subcommand("env", "Env-step throughput, fast path vs naive reference");
@@ -25,7 +26,26 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(0.01, 3600.0));
   env->add_option("--seed", opt->seed, "Base seed")->capture_default_str();
   env->add_flag("!--no-naive", opt->naive, "Skip the naive reference");
-  return [opt] { return run_env_bench(*opt, std::cout); };
+  auto lopt = std::make_shared<LearnerBenchOptions>();
+  CLI::App* learner = bench->add_subcommand(
+      "learner", "ms per update vs the per-step loop and the pymarl-style QMIX update");
+  learner->add_option("--config", lopt->configs, "Presets or YAML files (repeatable)")
+      ->capture_default_str();
+  learner->add_option("--scenario", lopt->scenario, "Scenario (overrides the presets')");
+  learner->add_option("--set", lopt->overrides, "Override a key: key=value (repeatable)");
+  learner->add_option("--agents", lopt->agents, "Number of agents (env.n_agents)")
+      ->check(CLI::Range(1, 4096));
+  learner->add_option("--iters", lopt->iters, "Timed updates (median reported)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000));
+  learner->add_option("--warmup", lopt->warmup, "Untimed updates first")->capture_default_str();
+  learner->add_flag("!--no-naive", lopt->naive, "Skip the per-step-loop update");
+  learner->add_flag("!--no-pymarl", lopt->pymarl, "Skip the pymarl-style QMIX update");
+  learner->add_option("--profile", lopt->profile, "Write a Chrome trace of one update here");
+  return [opt, lopt, env] {
+    if (env->parsed()) return run_env_bench(*opt, std::cout);
+    return run_learner_bench(*lopt, std::cout);
+  };
 }
 
 }  // namespace areq

@@ -108,6 +108,7 @@ const std::vector<Field>& fields() {
       field("save_buffer", &RunConfig::save_buffer),
       field("results_dir", &RunConfig::results_dir),
       field("torch_threads", &RunConfig::torch_threads),
+      field("blas_threads", &RunConfig::blas_threads),
       field("env_threads", &RunConfig::env_threads),
   };
   return all;
@@ -325,6 +326,7 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   if (c.save_interval < 0) fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");
   positive("torch_threads", c.torch_threads);
   positive("env_threads", c.env_threads);
+  if (c.blas_threads < 0) fail("blas_threads", std::to_string(c.blas_threads), "an integer >= 0");
   if (c.results_dir.empty()) fail("results_dir", "''", "a folder path");
 }
 

@@ -66,6 +66,7 @@ struct RunConfig {
 
   // Threads.
   int torch_threads = 0;
+  int blas_threads = 0;  // 0: the BLAS library's default
   int env_threads = 0;
 };
 

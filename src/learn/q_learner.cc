@@ -103,6 +103,21 @@ torch::Tensor QLearner::ensemble_target_double(const torch::Tensor& target_q,
       .squeeze(-1);
 }
 
+torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t R) {
+  torch::Tensor h = net->initial_hidden(R);
+  if (!per_step_forward_) return net->forward(obs, steps, h);
+  std::vector<torch::Tensor> out;
+  auto rows = [&](const torch::Tensor& x, int64_t t) {
+    return x.defined() ? x.narrow(0, t * R, R) : x;
+  };
+  for (int64_t t = 0; t < steps; ++t) {
+    const ObsBatch step{rows(obs.local_map, t), rows(obs.local_goals, t), rows(obs.goal_count, t),
+                        rows(obs.goal_dist, t), rows(obs.extra, t)};
+    out.push_back(net->forward(step, 1, h));
+  }
+  return torch::cat(out, 1);
+}
+
 LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const EpisodeBatch b = cpu_batch.to(device_);
   const int64_t B = b.batch_size(), T = b.steps(), n = spec_.n_agents, A = spec_.n_actions;
@@ -116,8 +131,7 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const torch::Tensor terminated = b.terminated.t();
   const torch::Tensor mask = b.filled.t();
 
-  torch::Tensor h = agent_->initial_hidden(B * n);
-  const torch::Tensor q = agent_->forward(obs, T + 1, h).view({N, T + 1, B, n, A});
+  const torch::Tensor q = agent_q(agent_, obs, T + 1, B * n).view({N, T + 1, B, n, A});
   const torch::Tensor q_now = q.narrow(1, 0, T);
   const torch::Tensor q_taken =
       q_now.gather(-1, actions.unsqueeze(0).unsqueeze(-1).expand({N, T, B, n, 1})).squeeze(-1);
@@ -125,8 +139,8 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   torch::Tensor targets;
   {
     torch::NoGradGuard no_grad;
-    torch::Tensor ht = target_agent_->initial_hidden(B * n);
-    const torch::Tensor qt = target_agent_->forward(obs, T + 1, ht).view({N, T + 1, B, n, A}).narrow(1, 1, T);
+    const torch::Tensor qt =
+        agent_q(target_agent_, obs, T + 1, B * n).view({N, T + 1, B, n, A}).narrow(1, 1, T);
     const torch::Tensor subsets = draw_subsets();
     const torch::Tensor q_next =
         config_.double_q ? ensemble_target_double(qt, q.detach().narrow(1, 1, T), subsets)

@@ -40,6 +40,9 @@ class QLearner {
   LearnerStats train(const EpisodeBatch& batch);
   // Copies the online networks into the targets.
   void update_targets();
+  // The naive way, for `bench learner` only: run the agent networks one time step at a time
+  // (pymarl's loop) instead of the embedding and output layers over all steps at once.
+  void set_per_step_forward(bool on) { per_step_forward_ = on; }
 
   // Per-agent member subsets for one update: [N, n] bool, M true per column.
   torch::Tensor draw_subsets();
@@ -75,7 +78,11 @@ class QLearner {
   std::unique_ptr<torch::optim::Optimizer> optimizer_;
   std::vector<torch::Tensor> params_;
   int64_t updates_ = 0;
+  bool per_step_forward_ = false;
   Rng rng_;
+
+  // Q of every member for every row: [N, steps * R, A].
+  torch::Tensor agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t rows_per_step);
 };
 
 }  // namespace areq

@@ -2,6 +2,7 @@
 #include "nn/embedders.h"
 
 #include <cmath>
+#include <limits>
 
 namespace areq {
 
@@ -65,25 +66,38 @@ Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
   const torch::Tensor e_lm = local_map_->forward(obs);                       // [M, d]
   const torch::Tensor e_gd = torch::relu(goal_dist_->forward(obs.goal_dist));  // [M, d]
   // A goal token's embedding depends only on its offset, one of the T FOV cells: embed and
-  // project the T possible tokens once, then score every row against all of them and mask out
-  // the cells without a shown goal. Exactly the attention over the row's own tokens.
-  const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));  // [T, d]
-  const torch::Tensor k_tok = key_->forward(e_tok).view({T, N, d}).permute({1, 2, 0});  // [N, d, T]
+  // project the T possible tokens once per call, score every row against all of them, and mask
+  // out the cells without a shown goal — exactly the attention over the row's own tokens.
+  // Query-key products are reassociated so that the per-row work is plain large GEMMs:
+  //   score^h[m, t] = (Wq^h e_lm[m]) . (Wk^h e_tok[t]) = e_lm[m] . G^h[:, t],
+  //   G^h = (Wq^h)^T (Wk^h e_tok^T)  ([d, T], computed once per call);
+  //   score^h_gd[m] = (e_lm[m] (Wq^h)^T Wk^h) . e_gd[m].
+  const torch::Tensor wq = query_->weight.view({N, d, d});                    // [N, out, in]
+  const torch::Tensor wk = key_->weight.view({N, d, d});
+  const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));    // [T, d]
+  const torch::Tensor k_tok = torch::matmul(wk, e_tok.t());                    // [N, d, T]
+  const torch::Tensor G = torch::bmm(wq.transpose(1, 2), k_tok);               // [N, d, T]
+  const torch::Tensor scores_tok =
+      torch::mm(e_lm, G.permute({1, 0, 2}).reshape({d, N * T})).view({M, N, T});
+  const torch::Tensor qk = torch::bmm(wq.transpose(1, 2), wk);                 // [N, d, d]
+  const torch::Tensor score_gd =
+      (torch::mm(e_lm, qk.permute({1, 0, 2}).reshape({d, N * d})).view({M, N, d}) *
+       e_gd.unsqueeze(1))
+          .sum(-1, /*keepdim=*/true);                                          // [M, N, 1]
+  const torch::Tensor mask = goal_token_mask(obs).unsqueeze(1);                // [M, 1, T]
+  const torch::Tensor logits =
+      torch::cat({scores_tok.masked_fill(mask.logical_not(),
+                                         -std::numeric_limits<float>::infinity()),
+                  score_gd},
+                 -1) *
+      scale;
+  // split, not narrow: its backward is one cat instead of zero-filled full-size copies.
+  const auto attn = torch::softmax(logits, -1).split_with_sizes({T, 1}, -1);  // [M, N, T], [M, N, 1]
   const torch::Tensor v_tok = value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
-  const torch::Tensor q = query_->forward(e_lm).view({M, N, d}).permute({1, 0, 2});  // [N, M, d]
-  const torch::Tensor k_gd = key_->forward(e_gd).view({M, N, d}).permute({1, 0, 2});
-  const torch::Tensor v_gd = value_->forward(e_gd).view({M, N, d}).permute({1, 0, 2});
-
-  const torch::Tensor scores_tok = torch::bmm(q, k_tok) * scale;                   // [N, M, T]
-  const torch::Tensor score_gd = (q * k_gd).sum(-1, /*keepdim=*/true) * scale;    // [N, M, 1]
-  const torch::Tensor mask = goal_token_mask(obs).unsqueeze(0);                   // [1, M, T]
-  const torch::Tensor logits = torch::cat(
-      {scores_tok.masked_fill(mask.logical_not(), -std::numeric_limits<float>::infinity()),
-       score_gd}, -1);
-  const torch::Tensor attn = torch::softmax(logits, -1);                          // [N, M, T+1]
+  const torch::Tensor v_gd = value_->forward(e_gd).view({M, N, d});
   const torch::Tensor e_goal =
-      torch::bmm(attn.narrow(2, 0, T), v_tok) + attn.narrow(2, T, 1) * v_gd;  // [N, M, d]
-  return Embedding{e_lm, e_goal};
+      torch::bmm(attn[0].permute({1, 0, 2}), v_tok) + (attn[1] * v_gd).permute({1, 0, 2});
+  return Embedding{e_lm, e_goal};  // e_goal: [N, M, d]
 }
 
 FcEmbedderImpl::FcEmbedderImpl(const EmbedderOptions& o) : options_(o) {

@@ -13,6 +13,131 @@ torch::Tensor uniform(std::vector<int64_t> shape, int64_t fan_in) {
 }
 }  // namespace
 
+namespace {
+
+using torch::autograd::AutogradContext;
+using torch::autograd::variable_list;
+
+// Saved per step for backward: h_{t-1}, r, z, n and the hidden part of the n gate.
+struct GruStepStore {
+  torch::Tensor h_prev, r, z, n, ghn;  // each [N, steps, R, H]
+};
+
+// Forward recurrence without autograd; fills `store` when given. Returns [N, steps, R, H].
+torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
+                               const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps,
+                               GruStepStore* store) {
+  torch::NoGradGuard no_grad;
+  const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
+  const torch::Tensor gx = gates_x.view({N, steps, R, 3 * H});
+  torch::Tensor all_h = torch::empty({N, steps, R, H}, h.options());
+  if (store) {
+    for (torch::Tensor* t : {&store->h_prev, &store->r, &store->z, &store->n, &store->ghn})
+      *t = torch::empty({N, steps, R, H}, h.options());
+  }
+  for (int64_t t = 0; t < steps; ++t) {
+    const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh);
+    const torch::Tensor xt = gx.select(1, t);
+    const torch::Tensor r = torch::sigmoid(xt.narrow(2, 0, H) + gh.narrow(2, 0, H));
+    const torch::Tensor z = torch::sigmoid(xt.narrow(2, H, H) + gh.narrow(2, H, H));
+    const torch::Tensor ghn = gh.narrow(2, 2 * H, H);
+    const torch::Tensor n = torch::tanh(xt.narrow(2, 2 * H, H) + r * ghn);
+    if (store) {
+      store->h_prev.select(1, t).copy_(h);
+      store->r.select(1, t).copy_(r);
+      store->z.select(1, t).copy_(z);
+      store->n.select(1, t).copy_(n);
+      store->ghn.select(1, t).copy_(ghn);
+    }
+    h = n + z * (h - n);
+    all_h.select(1, t).copy_(h);
+  }
+  return all_h;
+}
+
+class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction> {
+ public:
+  // Returns {all hidden states [N, steps*R, H], last hidden state [N, R, H]}.
+  static variable_list forward(AutogradContext* ctx, torch::Tensor gates_x, torch::Tensor h0,
+                               torch::Tensor w_hh, torch::Tensor b_hh, int64_t steps) {
+    GruStepStore store;
+    torch::Tensor h = h0.clone();
+    const torch::Tensor all_h = gru_forward_loop(gates_x, h, w_hh, b_hh, steps, &store);
+    ctx->save_for_backward({w_hh, store.h_prev, store.r, store.z, store.n, store.ghn});
+    ctx->saved_data["steps"] = steps;
+    return {all_h.view({h.size(0), -1, h.size(2)}), h};
+  }
+
+  static variable_list backward(AutogradContext* ctx, variable_list grads) {
+    const auto saved = ctx->get_saved_variables();
+    const torch::Tensor &w_hh = saved[0], &h_prev = saved[1], &r_all = saved[2],
+                        &z_all = saved[3], &n_all = saved[4], &ghn_all = saved[5];
+    const int64_t steps = ctx->saved_data["steps"].toInt();
+    const int64_t N = h_prev.size(0), R = h_prev.size(2), H = h_prev.size(3);
+    const torch::Tensor d_all = grads[0].defined() ? grads[0].view({N, steps, R, H}) : torch::Tensor();
+    torch::Tensor dh = grads[1].defined() ? grads[1].clone() : torch::zeros({N, R, H}, h_prev.options());
+    torch::Tensor d_gx = torch::empty({N, steps, R, 3 * H}, h_prev.options());
+    torch::Tensor d_gh = torch::empty({N, steps, R, 3 * H}, h_prev.options());
+    const torch::Tensor w_hh_t = w_hh.transpose(1, 2);
+    for (int64_t t = steps - 1; t >= 0; --t) {
+      if (d_all.defined()) dh = dh + d_all.select(1, t);
+      const torch::Tensor r = r_all.select(1, t), z = z_all.select(1, t), n = n_all.select(1, t);
+      // h = n + z (h_prev - n)
+      const torch::Tensor dn = dh * (1 - z) * (1 - n * n);               // through tanh
+      const torch::Tensor dz = dh * (h_prev.select(1, t) - n) * z * (1 - z);
+      const torch::Tensor dr = dn * ghn_all.select(1, t) * r * (1 - r);
+      torch::Tensor gx_t = d_gx.select(1, t), gh_t = d_gh.select(1, t);
+      gx_t.narrow(2, 0, H).copy_(dr);
+      gx_t.narrow(2, H, H).copy_(dz);
+      gx_t.narrow(2, 2 * H, H).copy_(dn);
+      gh_t.narrow(2, 0, H).copy_(dr);
+      gh_t.narrow(2, H, H).copy_(dz);
+      gh_t.narrow(2, 2 * H, H).copy_(dn * r);
+      dh = dh * z + torch::bmm(gh_t, w_hh_t);
+    }
+    const torch::Tensor d_gh_rows = d_gh.view({N, steps * R, 3 * H});
+    const torch::Tensor d_w_hh =
+        torch::bmm(h_prev.view({N, steps * R, H}).transpose(1, 2), d_gh_rows);
+    const torch::Tensor d_b_hh = d_gh_rows.sum(1, /*keepdim=*/true);
+    return {d_gx.view({N, steps * R, 3 * H}), dh, d_w_hh, d_b_hh, torch::Tensor()};
+  }
+};
+
+}  // namespace
+
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h, const torch::Tensor& w_hh,
+                           const torch::Tensor& b_hh, int64_t steps) {
+  const bool needs_grad = torch::GradMode::is_enabled() &&
+                          (gates_x.requires_grad() || h.requires_grad() || w_hh.requires_grad() ||
+                           b_hh.requires_grad());
+  if (!needs_grad) {
+    const torch::Tensor all_h = gru_forward_loop(gates_x, h, w_hh, b_hh, steps, nullptr);
+    return all_h.view({h.size(0), -1, h.size(2)});
+  }
+  const variable_list out = GruSequenceFunction::apply(gates_x, h, w_hh, b_hh, steps);
+  h = out[1];
+  return out[0];
+}
+
+torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, torch::Tensor& h,
+                                    const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                                    int64_t steps) {
+  const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
+  std::vector<torch::Tensor> xs = gates_x.view({N, steps, R, 3 * H}).unbind(1);
+  std::vector<torch::Tensor> hs;
+  for (int64_t t = 0; t < steps; ++t) {
+    const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh);
+    const auto xg = xs[t].chunk(3, -1);
+    const auto hg = gh.chunk(3, -1);
+    const torch::Tensor r = torch::sigmoid(xg[0] + hg[0]);
+    const torch::Tensor z = torch::sigmoid(xg[1] + hg[1]);
+    const torch::Tensor n = torch::tanh(xg[2] + r * hg[2]);
+    h = n + z * (h - n);
+    hs.push_back(h);
+  }
+  return torch::stack(hs, 1).view({N, steps * R, H});
+}
+
 EnsembleHeadImpl::EnsembleHeadImpl(const EnsembleHeadOptions& o) : options_(o) {
   TORCH_CHECK(o.members >= 1 && o.hidden_dim >= 1 && o.n_actions >= 1,
               "EnsembleHead: bad options");
@@ -55,21 +180,7 @@ torch::Tensor EnsembleHeadImpl::forward(const torch::Tensor& shared, const torch
   x = torch::relu(x);                                          // [N, rows, H]
   const torch::Tensor gates_x = torch::baddbmm(b_ih_, x, w_ih_);  // [N, rows, 3H]
 
-  // GRU recurrence (PyTorch's GRU equations), one batched GEMM per step.
-  std::vector<torch::Tensor> xs = gates_x.view({N, steps, R, 3 * H}).unbind(1);
-  std::vector<torch::Tensor> hs;
-  hs.reserve(static_cast<size_t>(steps));
-  for (int64_t t = 0; t < steps; ++t) {
-    const torch::Tensor gh = torch::baddbmm(b_hh_, h, w_hh_);
-    const auto xg = xs[t].chunk(3, -1);
-    const auto hg = gh.chunk(3, -1);
-    const torch::Tensor r = torch::sigmoid(xg[0] + hg[0]);
-    const torch::Tensor z = torch::sigmoid(xg[1] + hg[1]);
-    const torch::Tensor n = torch::tanh(xg[2] + r * hg[2]);
-    h = n + z * (h - n);
-    hs.push_back(h);
-  }
-  const torch::Tensor all_h = torch::stack(hs, 1).view({N, rows, H});
+  const torch::Tensor all_h = gru_sequence(gates_x, h, w_hh_, b_hh_, steps);  // [N, rows, H]
   return torch::baddbmm(b_out_, all_h, w_out_);  // [N, rows, A]
 }
 

@@ -25,10 +25,12 @@ torch::Tensor QmixMixerImpl::forward(const MixerInput& in) {
   const torch::Tensor wf = torch::abs(w_final_->forward(torch::relu(parts[1]))).view({rows, E, 1});
   const torch::Tensor b1 = parts[2].unsqueeze(1);                            // [rows, 1, E]
   const torch::Tensor v = v_out_->forward(torch::relu(parts[3]));           // [rows, 1]
-  const torch::Tensor q = in.q.permute({1, 0, 2});                          // [rows, K, n]
-  const torch::Tensor hidden = torch::elu(torch::baddbmm(b1, q, w1));       // [rows, K, E]
-  const torch::Tensor y = torch::bmm(hidden, wf).squeeze(2) + v;            // [rows, K]
-  return y.t();                                                             // [K, rows]
+  // Per row, tiny products (n x E): broadcasts and sums, not a batched GEMM of `rows` 4x32
+  // matrices (LibTorch runs those one by one).
+  const torch::Tensor q = in.q.permute({1, 0, 2}).unsqueeze(-1);             // [rows, K, n, 1]
+  const torch::Tensor hidden = torch::elu((q * w1.unsqueeze(1)).sum(2) + b1);  // [rows, K, E]
+  const torch::Tensor y = (hidden * wf.view({rows, 1, E})).sum(-1) + v;      // [rows, K]
+  return y.t();                                                              // [K, rows]
 }
 
 QplexMixerImpl::QplexMixerImpl(const MixerOptions& o) : options_(o) {

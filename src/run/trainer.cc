@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "run/metrics_log.h"
+#include "run/threads.h"
 
 namespace areq {
 
@@ -67,10 +68,10 @@ RoundSummary evaluate(QLearner& learner, const RunConfig& config, int episodes,
 
 std::string apply_thread_settings(const RunConfig& config) {
   at::set_num_threads(config.torch_threads);
-  const char* blas = std::getenv("OPENBLAS_NUM_THREADS");
+  if (config.blas_threads > 0) set_blas_threads(config.blas_threads);
   std::ostringstream out;
-  out << "torch_threads=" << at::get_num_threads()
-      << " openblas_threads=" << (blas ? blas : "default") << " env_threads=" << config.env_threads;
+  out << "torch_threads=" << at::get_num_threads() << " blas_threads=" << blas_threads()
+      << " env_threads=" << config.env_threads;
   return out.str();
 }
 

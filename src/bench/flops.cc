@@ -1,0 +1,81 @@
+// FLOP counts of learner updates (see flops.h).
+#include "bench/flops.h"
+
+#include "learn/q_learner.h"
+
+namespace areq {
+
+namespace {
+
+// Forward FLOPs per row of an agent network, split into layers on data (x2 when trained) and
+// layers on activations (x3 when trained).
+struct PerRow {
+  double on_data = 0, on_activations = 0, per_forward = 0;  // per_forward: once per call
+};
+
+PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
+  const double d = c.embed_dim, N = c.ensemble_size, H = c.rnn_hidden_dim, A = s.n_actions;
+  const double E = obs_features(c, s).extra_dim(), K = s.max_local_goals, T = s.fov_cells();
+  const double side = (s.fov - 3) / 2 + 1;
+  PerRow f;
+  double shared = 0, member = 0;
+  bool shared_is_data = false;
+  if (c.agent == "rnn") {
+    shared = s.local_map_size() + s.local_goals_size() + s.goal_dist_size() + E;
+    shared_is_data = true;
+  } else {
+    f.on_data += 2.0 * 16 * side * side * 2 * 9;          // conv 3x3, 2 -> 16 channels
+    f.on_activations += 2.0 * (16 * side * side + E) * d;  // FC to e_lm
+    shared = d;
+    member = d;
+    if (c.agent == "attention") {
+      f.on_data += 2.0 * 8 * d;                 // goal-distribution token embedding
+      f.on_activations += 2.0 * d * N * d * 2;  // its score (e_lm Wq^T Wk . e_gd) and value
+      f.on_activations += 2.0 * N * T * d * 2;  // scores against the FOV table, weighted sum
+      // Once per call: the token table, its keys and values, G = Wq^T K and Wq^T Wk.
+      f.per_forward += T * (2.0 * 2 * d + 2.0 * 2 * d * N * d) + 2.0 * N * d * d * (T + d);
+    } else {
+      f.on_activations += 2.0 * (d + 2 * K + 8) * N * d;  // fc embedder
+    }
+  }
+  (shared_is_data ? f.on_data : f.on_activations) += 2.0 * shared * H * N;
+  f.on_activations += 2.0 * member * H * N;
+  f.on_activations += N * (2.0 * H * 3 * H * 2 + 2.0 * H * A);  // GRU (x and h), output layer
+  return f;
+}
+
+}  // namespace
+
+double update_gflop(const RunConfig& c, const EnvSpec& s, int64_t B, int64_t T) {
+  const double agent_rows = double(T + 1) * B * s.n_agents, mix_rows = double(T) * B;
+  const PerRow a = agent_flops(c, s);
+  double flops = agent_rows * (a.on_data * 3 + a.on_activations * 4) + a.per_forward * 4;
+  // (online: data layers x2, activation layers x3; target: x1 each)
+  const double S = selected_state_dim(s, c.state_parts), n = s.n_agents, N = c.ensemble_size;
+  const double He = c.hypernet_embed, Em = c.mixing_embed_dim, A = s.n_actions;
+  if (c.mixer == "qmix") {
+    const double state_layers = 2.0 * S * (2 * He + 2 * Em);
+    const double hyper = 2.0 * He * Em * n + 2.0 * He * Em + 2.0 * Em;
+    const double mixing = 2.0 * n * Em + 2.0 * Em;
+    flops += mix_rows * (state_layers * 3 + hyper * 4 + mixing * (3 * N + 1));
+  } else if (c.mixer == "qplex") {
+    const double vw = 2.0 * S * 2 * He, vw2 = 2.0 * He * n * 2;
+    const double lambda = 2.0 * S * c.qplex_num_kernel * (1 + n) +
+                          2.0 * (S + n * A) * c.qplex_num_kernel * n;
+    flops += mix_rows * (vw * 3 + vw2 * 4 + lambda * 2);
+  }
+  return flops / 1e9;
+}
+
+double pymarl_update_gflop(const RunConfig& c, const EnvSpec& s, int64_t B, int64_t T) {
+  const double agent_rows = double(T + 1) * B * s.n_agents, mix_rows = double(T) * B;
+  const double n = s.n_agents, A = s.n_actions, H = c.rnn_hidden_dim;
+  const double D = s.local_map_size() + s.local_goals_size() + s.goal_dist_size() + A + n;
+  const double fc1 = 2.0 * D * H, rest = 2.0 * H * 3 * H * 2 + 2.0 * H * A;
+  const double S = s.state_size(), He = c.hypernet_embed, Em = c.mixing_embed_dim;
+  const double state_layers = 2.0 * S * (2 * He + 2 * Em);
+  const double hyper = 2.0 * He * Em * n + 2.0 * He * Em + 2.0 * Em + 2.0 * n * Em + 2.0 * Em;
+  return (agent_rows * (fc1 * 3 + rest * 4) + mix_rows * (state_layers * 3 + hyper * 4)) / 1e9;
+}
+
+}  // namespace areq

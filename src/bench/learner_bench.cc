@@ -1,0 +1,109 @@
+// `areq bench learner`: ms per update, FLOPs, SGEMM peak and efficiency (see learner_bench.h).
+#include "bench/learner_bench.h"
+
+#include <algorithm>
+#include <chrono>
+#include <nlohmann/json.hpp>
+#include <torch/csrc/autograd/profiler.h>
+
+#include "bench/flops.h"
+#include "bench/pymarl_qmix.h"
+#include "config/run_config.h"
+#include "learn/q_learner.h"
+#include "run/episode_runner.h"
+#include "run/threads.h"
+#include "run/trainer.h"
+
+namespace areq {
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <typename Fn>
+double median_ms(int warmup, int iters, Fn fn) {
+  for (int i = 0; i < warmup; ++i) fn();
+  std::vector<double> ms;
+  for (int i = 0; i < iters; ++i) {
+    const auto t0 = Clock::now();
+    fn();
+    ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+  }
+  std::sort(ms.begin(), ms.end());
+  return ms[ms.size() / 2];
+}
+
+// A large SGEMM under the current thread settings: the machine's practical peak.
+double sgemm_gflops() {
+  const int64_t n = 1024;
+  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+  torch::Tensor c = torch::mm(a, b);
+  const double ms = median_ms(2, 9, [&] { c = torch::mm(a, b); });
+  return 2.0 * n * n * n / (ms * 1e-3) / 1e9;
+}
+
+}  // namespace
+
+int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
+  for (const std::string& name : opt.configs) {
+    ConfigRequest request;
+    request.preset = name;
+    request.scenario = opt.scenario;
+    request.overrides = opt.overrides;
+    if (opt.agents > 0) request.overrides.push_back("env.n_agents=" + std::to_string(opt.agents));
+    const RunConfig config = load_run_config(request);
+    const std::string threads = apply_thread_settings(config);
+    const EnvSpec spec = make_spec(config.env);
+    torch::manual_seed(config.seed);
+
+    // A batch of real episodes: the untrained learner acting at epsilon 1 (random actions).
+    QLearner learner(config, spec, torch::Device(torch::kCPU), config.seed);
+    EpisodeBuffer buffer(spec, config.batch_size);
+    EpisodeRunner runner(config.env, config.batch_size, config.env_threads, train_seed(config));
+    Rng rng(config.seed);
+    runner.run_round(learner, 1.0, rng, &buffer, nullptr);
+    const EpisodeBatch batch = buffer.sample(config.batch_size, rng);
+    const int64_t B = batch.batch_size(), T = batch.steps();
+
+    const double gemm = sgemm_gflops();
+    const double gflop = update_gflop(config, spec, B, T);
+    const double ms = median_ms(opt.warmup, opt.iters, [&] { learner.train(batch); });
+    if (!opt.profile.empty()) {
+      torch::autograd::profiler::RecordProfile guard(opt.profile);
+      learner.train(batch);
+    }
+    nlohmann::json line = {
+        {"bench", "learner"}, {"config", config.name}, {"agent", config.agent},
+        {"mixer", config.mixer}, {"ensemble", config.ensemble_size},
+        {"batch_size", B}, {"T", T}, {"n_agents", spec.n_agents},
+        {"obs_dim", spec.local_map_size() + spec.local_goals_size() + spec.goal_dist_size() +
+                        obs_features(config, spec).extra_dim()},
+        {"state_dim", selected_state_dim(spec, config.state_parts)},
+        {"threads", threads}, {"torch_threads", at::get_num_threads()},
+        {"blas_threads", blas_threads()}, {"iters", opt.iters},
+        {"ms_per_update", ms}, {"gflop_per_update", gflop}, {"gemm_gflops", gemm},
+        {"achieved_gflops", gflop / (ms * 1e-3)},
+        {"efficiency", gflop / (ms * 1e-3) / gemm}};
+    if (opt.naive) {
+      QLearner naive(config, spec, torch::Device(torch::kCPU), config.seed);
+      naive.set_per_step_forward(true);
+      const double naive_ms = median_ms(opt.warmup, opt.iters, [&] { naive.train(batch); });
+      line["naive_ms_per_update"] = naive_ms;
+      line["speedup_vs_naive"] = naive_ms / ms;
+    }
+    if (opt.pymarl) {
+      PymarlQmix pymarl(config, spec);
+      const double pymarl_ms = median_ms(opt.warmup, opt.iters, [&] { pymarl.train(batch); });
+      const double pymarl_gflop = pymarl_update_gflop(config, spec, B, T);
+      line["pymarl_qmix_ms_per_update"] = pymarl_ms;
+      line["pymarl_qmix_gflop_per_update"] = pymarl_gflop;
+      line["pymarl_qmix_efficiency"] = pymarl_gflop / (pymarl_ms * 1e-3) / gemm;
+      line["pymarl_qmix_input_dim"] = pymarl.input_dim();
+      line["speedup_vs_pymarl_qmix"] = pymarl_ms / ms;
+    }
+    out << line.dump() << std::endl;
+  }
+  return 0;
+}
+
+}  // namespace areq

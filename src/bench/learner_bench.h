@@ -1,0 +1,31 @@
+// `areq bench learner` (issue "Speed"): milliseconds per gradient update of a config's learner
+// (median of >= 20 after warm-up) on a batch of real random-policy episodes, beside
+//  - the same update done the naive way (the agent network run one time step at a time over
+//    the whole network, as pymarl does), and
+//  - the pymarl-style QMIX update (bench/pymarl_qmix.h) on the same batch,
+// with the FLOPs counted from the layer shapes (bench/flops.h), a large SGEMM timed in the same
+// process and thread settings, and the efficiency = achieved / SGEMM rate. One JSON line per
+// config.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace areq {
+
+struct LearnerBenchOptions {
+  std::vector<std::string> configs = {"qmix_rnn", "areq"};
+  std::string scenario;                // overrides the presets' scenario when set
+  std::vector<std::string> overrides;  // --set key=value
+  int agents = 0;                      // overrides env.n_agents when > 0
+  int iters = 20;
+  int warmup = 3;
+  bool naive = true;
+  bool pymarl = true;
+  std::string profile;  // when set: a Chrome trace of one update of the last config
+};
+
+int run_learner_bench(const LearnerBenchOptions& options, std::ostream& out);
+
+}  // namespace areq

@@ -140,10 +140,16 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-std::string find_config_file(const std::string& name_or_path, const std::string& what) {
-  if (fs::is_regular_file(name_or_path)) return name_or_path;
+// A config file by path, or by name in the config folders (under `subdir`).
+std::string find_config_file(const std::string& name_or_path, const std::string& what,
+                             const std::string& subdir = "") {
+  if (is_config_path(name_or_path)) {
+    if (!fs::is_regular_file(name_or_path))
+      throw ConfigError("cannot open " + what + " file '" + name_or_path + "'");
+    return name_or_path;
+  }
   for (const auto& dir : config_dirs()) {
-    const fs::path candidate = fs::path(dir) / (name_or_path + ".yaml");
+    const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
     if (fs::is_regular_file(candidate)) return candidate.string();
   }
   std::string list;
@@ -228,9 +234,7 @@ RunConfig load_run_config(const ConfigRequest& request) {
   RunConfig config;
   read_all_fields(config, merged, sources, default_path);
   // The scenario layer, then every env: mapping, then --set env.KEY=VALUE.
-  const std::string scenario_path = find_config_file(
-      fs::is_regular_file(config.scenario) ? config.scenario : "scenarios/" + config.scenario,
-      "scenario");
+  const std::string scenario_path = find_config_file(config.scenario, "scenario", "scenarios");
   config.env = load_scenario_file(scenario_path);
   for (const auto& [map, src] : env_layers) apply_env_map(config.env, map, src);
   for (const std::string& o : env_sets) apply_scenario_override(config.env, o);

@@ -116,6 +116,13 @@ ScenarioConfig load_scenario_file(const std::string& path) {
   return config;
 }
 
+bool is_config_path(const std::string& s) {
+  auto ends_with = [&](const std::string& suffix) {
+    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+  };
+  return s.find('/') != std::string::npos || ends_with(".yaml") || ends_with(".yml");
+}
+
 std::vector<std::string> config_dirs() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("AREQ_CONFIG_DIR"); env && *env) dirs.emplace_back(env);
@@ -127,7 +134,9 @@ std::vector<std::string> config_dirs() {
 ScenarioConfig load_scenario(const std::string& name_or_path,
                              const std::vector<std::string>& overrides) {
   std::string path;
-  if (fs::is_regular_file(name_or_path)) {
+  if (is_config_path(name_or_path)) {
+    if (!fs::is_regular_file(name_or_path))
+      throw ConfigError("cannot open scenario file '" + name_or_path + "'");
     path = name_or_path;
   } else {
     for (const auto& dir : config_dirs()) {

@@ -31,6 +31,11 @@ void apply_scenario_override(ScenarioConfig& config, const std::string& assignme
 // is taken relative to the YAML file's folder.
 ScenarioConfig load_scenario_file(const std::string& path);
 
+// True when `name_or_path` names a file rather than a config: it contains '/' or ends in
+// ".yaml" / ".yml". Anything else is a name looked up in the config folders, so a stray file
+// called `areq` in the working directory (the binary, say) never hides the preset `areq`.
+bool is_config_path(const std::string& name_or_path);
+
 // Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the source tree's
 // configs/ (compiled in).
 std::vector<std::string> config_dirs();

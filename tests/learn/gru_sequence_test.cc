@@ -17,8 +17,8 @@ Grads run(bool custom, const torch::Tensor& gx0, const torch::Tensor& h00, const
   torch::Tensor gx = gx0.clone().requires_grad_(true), h0 = h00.clone().requires_grad_(true);
   torch::Tensor w = w0.clone().requires_grad_(true), b = b0.clone().requires_grad_(true);
   torch::Tensor h = h0;
-  const torch::Tensor out = custom ? gru_sequence(gx, h, w, b, steps)
-                                   : gru_sequence_autograd(gx, h, w, b, steps);
+  const torch::Tensor out =
+      custom ? gru_sequence(gx, h, w, b, steps) : gru_sequence_autograd(gx, h, w, b, steps);
   // A loss that uses every step's output and the final state.
   ((out * upstream).sum() + h.pow(2).sum()).backward();
   return {out.detach(), gx.grad(), h0.grad(), w.grad(), b.grad()};

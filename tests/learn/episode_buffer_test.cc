@@ -1,0 +1,214 @@
+// The episode replay buffer (learn/episode_buffer.h; DESIGN §4): ring wrap-around, uniform
+// sampling of distinct episodes, batches cut to the longest filled episode, the filled mask,
+// zeroed padding on reused slots, and the save/load round trip.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <vector>
+
+#include "learn/episode_buffer.h"
+
+namespace areq {
+namespace {
+
+namespace fs = std::filesystem;
+
+EnvSpec tiny_spec() {
+  EnvSpec s;
+  s.n_agents = 2;
+  s.n_goals = 2;
+  s.fov = 3;
+  s.view_radius = 1;
+  s.max_local_goals = 2;
+  s.episode_limit = 4;
+  return s;
+}
+
+// Writes episode `id` of `length` steps into a freshly reserved slot: every observation value
+// of step t is 100 id + t (+ .5 for the state), goal counts id % 3, actions (id + t) % 5,
+// reward id + t / 10, terminated at the last step when id is even. Returns the slot.
+int64_t write_episode(EpisodeBuffer& buffer, const EnvSpec& s, int id, int length) {
+  const int64_t slot = buffer.reserve();
+  for (int t = 0; t <= length; ++t) {
+    const float v = 100.0f * id + t;
+    std::vector<float> local_map(s.n_agents * s.local_map_size(), v);
+    std::vector<float> local_goals(s.n_agents * s.local_goals_size(), v);
+    std::vector<int32_t> count(s.n_agents, id % 3);
+    std::vector<float> goal_dist(s.n_agents * s.goal_dist_size(), v);
+    std::vector<float> state(s.state_size(), v + 0.5f);
+    buffer.write_obs(slot, t,
+                     StepView{local_map.data(), local_goals.data(), count.data(), goal_dist.data(),
+                              state.data()});
+  }
+  for (int t = 0; t < length; ++t) {
+    std::vector<int32_t> actions(s.n_agents, (id + t) % 5);
+    buffer.write_step(slot, t, actions.data(), id + t / 10.0f, id % 2 == 0 && t == length - 1);
+  }
+  buffer.commit(slot, length);
+  return slot;
+}
+
+// The episode id a batch row holds (its reward at t = 0 is the id).
+int id_of(const EpisodeBatch& b, int64_t row) {
+  return static_cast<int>(std::lround(b.reward[row][0].item<float>()));
+}
+
+TEST(EpisodeBuffer, RejectsCapacityBelowOne) {
+  EXPECT_THROW(EpisodeBuffer(tiny_spec(), 0), std::invalid_argument);
+}
+
+TEST(EpisodeBuffer, RingWrapsAroundOverwritingTheOldest) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer buffer(s, 3);
+  std::vector<int64_t> slots;
+  for (int id = 0; id < 5; ++id) {
+    slots.push_back(write_episode(buffer, s, id, 2));
+    EXPECT_EQ(buffer.size(), std::min(id + 1, 3));
+  }
+  EXPECT_EQ(slots, (std::vector<int64_t>{0, 1, 2, 0, 1}));
+  const EpisodeBatch b = buffer.gather({0, 1, 2});
+  EXPECT_EQ(id_of(b, 0), 3);
+  EXPECT_EQ(id_of(b, 1), 4);
+  EXPECT_EQ(id_of(b, 2), 2);
+  // Sampling all three gives exactly the three newest episodes.
+  Rng rng(1);
+  const EpisodeBatch all = buffer.sample(3, rng);
+  std::set<int> ids;
+  for (int64_t r = 0; r < 3; ++r) ids.insert(id_of(all, r));
+  EXPECT_EQ(ids, (std::set<int>{2, 3, 4}));
+  EXPECT_THROW(buffer.sample(4, rng), std::logic_error);
+}
+
+TEST(EpisodeBuffer, ReservedSlotLeavesTheSampleableSetUntilCommitted) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer buffer(s, 2);
+  write_episode(buffer, s, 0, 1);
+  write_episode(buffer, s, 1, 1);
+  ASSERT_EQ(buffer.size(), 2);
+  const int64_t slot = buffer.reserve();  // slot 0: episode 0 is being overwritten
+  EXPECT_EQ(slot, 0);
+  EXPECT_EQ(buffer.size(), 1);
+  Rng rng(2);
+  for (int k = 0; k < 10; ++k) EXPECT_EQ(id_of(buffer.sample(1, rng), 0), 1);
+}
+
+TEST(EpisodeBuffer, SampleDrawsDistinctEpisodesUniformly) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer buffer(s, 10);
+  for (int id = 0; id < 10; ++id) write_episode(buffer, s, id, 1 + id % 4);
+  Rng rng(3);
+  std::vector<int> count(10, 0);
+  const int draws = 2000;
+  for (int d = 0; d < draws; ++d) {
+    const EpisodeBatch b = buffer.sample(4, rng);
+    ASSERT_EQ(b.batch_size(), 4);
+    std::set<int> ids;
+    for (int64_t r = 0; r < 4; ++r) ids.insert(id_of(b, r));
+    ASSERT_EQ(ids.size(), 4u) << "an episode was drawn twice";
+    for (int id : ids) ++count[id];
+  }
+  // Each episode is in a batch with probability 4/10 (sd of the frequency 0.011).
+  for (int id = 0; id < 10; ++id) EXPECT_NEAR(count[id] / double(draws), 0.4, 0.05) << id;
+}
+
+TEST(EpisodeBuffer, BatchIsCutToTheLongestEpisodeWithTheFilledMask) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer buffer(s, 4);
+  write_episode(buffer, s, 0, 2);
+  write_episode(buffer, s, 1, 3);
+  write_episode(buffer, s, 2, 1);
+  write_episode(buffer, s, 3, 4);
+  const EpisodeBatch b = buffer.gather({0, 1, 2});
+  EXPECT_EQ(b.steps(), 3);
+  EXPECT_EQ(b.local_map.sizes(), (std::vector<int64_t>{3, 4, 2, 2, 3, 3}));
+  EXPECT_EQ(b.local_goals.sizes(), (std::vector<int64_t>{3, 4, 2, 2, 2}));
+  EXPECT_EQ(b.goal_count.sizes(), (std::vector<int64_t>{3, 4, 2}));
+  EXPECT_EQ(b.goal_dist.sizes(), (std::vector<int64_t>{3, 4, 2, 8}));
+  EXPECT_EQ(b.state.sizes(), (std::vector<int64_t>{3, 4, s.state_size()}));
+  EXPECT_EQ(b.actions.sizes(), (std::vector<int64_t>{3, 3, 2}));
+  const torch::Tensor want =
+      torch::tensor({1.0f, 1.0f, 0.0f, 1.0f, 1.0f, 1.0f, 1.0f, 0.0f, 0.0f}).view({3, 3});
+  EXPECT_TRUE(torch::equal(b.filled, want)) << b.filled;
+  // Values as written: episode 1, step 2.
+  EXPECT_EQ(b.local_map[1][2].max().item<float>(), 102.0f);
+  EXPECT_EQ(b.local_map[1][2].min().item<float>(), 102.0f);
+  EXPECT_EQ(b.state[1][3][0].item<float>(), 103.5f);
+  EXPECT_EQ(b.actions[1][2][1].item<int64_t>(), 3);
+  EXPECT_FLOAT_EQ(b.reward[1][2].item<float>(), 1.2f);
+  EXPECT_EQ(b.goal_count[1][0][0].item<int64_t>(), 1);
+  // Episode 0 (even id) terminated at its last step; episode 1 (odd) did not.
+  EXPECT_EQ(b.terminated[0][1].item<float>(), 1.0f);
+  EXPECT_EQ(b.terminated[1].sum().item<float>(), 0.0f);
+  EXPECT_EQ(buffer.gather({3}).steps(), 4);
+}
+
+// A slot first holding a full-length episode, then reused for a shorter one, holds zeros (not
+// the old values) in its padding.
+TEST(EpisodeBuffer, PaddingOfReusedSlotsIsZeroed) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer two(s, 2);
+  write_episode(two, s, 5, 4);
+  write_episode(two, s, 1, 4);
+  write_episode(two, s, 4, 2);  // slot 0, over the length-4 episode 5
+  const EpisodeBatch p = two.gather({0, 1});
+  ASSERT_EQ(p.steps(), 4);
+  EXPECT_EQ(id_of(p, 0), 4);
+  for (int64_t t = 3; t <= 4; ++t) {  // observations after the last one (t = 2)
+    EXPECT_EQ(p.local_map[0][t].abs().sum().item<float>(), 0.0f) << t;
+    EXPECT_EQ(p.local_goals[0][t].abs().sum().item<float>(), 0.0f) << t;
+    EXPECT_EQ(p.goal_count[0][t].abs().sum().item<int64_t>(), 0) << t;
+    EXPECT_EQ(p.goal_dist[0][t].abs().sum().item<float>(), 0.0f) << t;
+    EXPECT_EQ(p.state[0][t].abs().sum().item<float>(), 0.0f) << t;
+  }
+  EXPECT_EQ(p.local_map[0][2].min().item<float>(), 402.0f);  // the final observation is kept
+  for (int64_t t = 2; t < 4; ++t) {
+    EXPECT_EQ(p.actions[0][t].abs().sum().item<int64_t>(), 0) << t;
+    EXPECT_EQ(p.reward[0][t].item<float>(), 0.0f) << t;
+    EXPECT_EQ(p.terminated[0][t].item<float>(), 0.0f) << t;
+    EXPECT_EQ(p.filled[0][t].item<float>(), 0.0f) << t;
+  }
+  EXPECT_EQ(p.terminated[0][1].item<float>(), 1.0f);  // episode 4 (even) ended at t = 1
+}
+
+TEST(EpisodeBuffer, SaveLoadRoundTrip) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer a(s, 4);
+  for (int id = 0; id < 6; ++id) write_episode(a, s, id, 1 + id % 4);
+  a.reserve();  // slot 2 reserved, not committed: size 3, next slot 3
+  ASSERT_EQ(a.size(), 3);
+  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_roundtrip.pt";
+  a.save(path.string());
+
+  EpisodeBuffer b(s, 4);
+  write_episode(b, s, 9, 2);
+  b.load(path.string());
+  EXPECT_EQ(b.size(), 3);
+  const EpisodeBatch ga = a.gather({0, 1, 2, 3}), gb = b.gather({0, 1, 2, 3});
+  EXPECT_TRUE(torch::equal(ga.local_map, gb.local_map));
+  EXPECT_TRUE(torch::equal(ga.local_goals, gb.local_goals));
+  EXPECT_TRUE(torch::equal(ga.goal_count, gb.goal_count));
+  EXPECT_TRUE(torch::equal(ga.goal_dist, gb.goal_dist));
+  EXPECT_TRUE(torch::equal(ga.state, gb.state));
+  EXPECT_TRUE(torch::equal(ga.actions, gb.actions));
+  EXPECT_TRUE(torch::equal(ga.reward, gb.reward));
+  EXPECT_TRUE(torch::equal(ga.terminated, gb.terminated));
+  EXPECT_TRUE(torch::equal(ga.filled, gb.filled));
+  // The ring counters and the committed set: same samples, same next slot.
+  Rng ra(4), rb(4);
+  for (int k = 0; k < 5; ++k) {
+    const EpisodeBatch sa = a.sample(3, ra), sb = b.sample(3, rb);
+    EXPECT_TRUE(torch::equal(sa.reward, sb.reward));
+    std::set<int> ids;
+    for (int64_t r = 0; r < 3; ++r) ids.insert(id_of(sb, r));
+    EXPECT_EQ(ids, (std::set<int>{3, 4, 5}));  // slot 2 is reserved
+  }
+  EXPECT_EQ(a.reserve(), 3);
+  EXPECT_EQ(b.reserve(), 3);
+  fs::remove(path);
+}
+
+}  // namespace
+}  // namespace areq

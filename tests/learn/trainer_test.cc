@@ -1,0 +1,287 @@
+// The training loop (run/trainer.h; DESIGN §4-5; STYLE 7): every preset loads and trains for a
+// few hundred env steps on the `small` scenario, writing its run folder; a run resumed from a
+// checkpoint continues every counter and ends exactly where the uninterrupted run ends; the
+// newest checkpoint is found by number.
+#include <gtest/gtest.h>
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "config/run_config.h"
+#include "run/metrics_log.h"
+#include "run/trainer.h"
+
+namespace areq {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A fresh folder unique to the running test (and parameter).
+fs::path test_dir(const std::string& suffix = "") {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string name = std::string("areq_") + info->test_suite_name() + "_" + info->name() + suffix;
+  std::replace(name.begin(), name.end(), '/', '_');
+  const fs::path dir = fs::path(::testing::TempDir()) / name;
+  fs::remove_all(dir);
+  return dir;
+}
+
+RunConfig tiny_config(const std::string& preset, const std::vector<std::string>& extra) {
+  ConfigRequest r;
+  r.preset = preset;
+  r.scenario = "small";
+  r.overrides = {"batch_size=4", "buffer_size=16", "test_nepisode=2", "torch_threads=1",
+                 "env_threads=1"};
+  r.overrides.insert(r.overrides.end(), extra.begin(), extra.end());
+  return load_run_config(r);
+}
+
+struct Csv {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  int column(const std::string& name) const {
+    const auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  }
+  double value(size_t row, const std::string& name) const {
+    const std::string& s = rows.at(row).at(column(name));
+    return s.empty() ? std::nan("") : std::stod(s);
+  }
+};
+
+Csv read_csv(const fs::path& path) {
+  Csv csv;
+  std::ifstream in(path);
+  std::string line;
+  bool first = true;
+  while (std::getline(in, line)) {
+    std::vector<std::string> fields;
+    std::stringstream ss(line);
+    std::string f;
+    while (std::getline(ss, f, ',')) fields.push_back(f);
+    if (!line.empty() && line.back() == ',') fields.emplace_back();
+    if (first)
+      csv.header = fields, first = false;
+    else
+      csv.rows.push_back(fields);
+  }
+  return csv;
+}
+
+nlohmann::json read_json(const fs::path& path) {
+  std::ifstream in(path);
+  return nlohmann::json::parse(in);
+}
+
+std::vector<int64_t> checkpoint_steps(const fs::path& run_dir) {
+  std::vector<int64_t> out;
+  for (const auto& e : fs::directory_iterator(run_dir / "checkpoints"))
+    out.push_back(std::stoll(e.path().filename().string()));
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// ---- every preset trains ----
+
+class PresetSmoke : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(PresetSmoke, LoadsAndTrainsAFewHundredSteps) {
+  const fs::path dir = test_dir();
+  const RunConfig config =
+      tiny_config(GetParam(), {"t_max=300", "batch_size_run=4", "test_interval=150",
+                               "log_interval=150", "save_interval=0"});
+  Trainer trainer(config, dir.string(), /*resume=*/false, TrainerOptions{false});
+  const RoundSummary last = trainer.run();
+  EXPECT_EQ(last.episodes, 2);  // test_nepisode
+
+  EXPECT_EQ(load_resolved_config((dir / "config.yaml").string()).name, GetParam());
+  const Csv csv = read_csv(dir / "metrics.csv");
+  ASSERT_EQ(csv.header, MetricsLog::default_columns());
+  ASSERT_GE(csv.rows.size(), 2u);
+  EXPECT_EQ(csv.value(0, "t_env"), 0.0);
+  const size_t end = csv.rows.size() - 1;
+  const double t_end = csv.value(end, "t_env");
+  EXPECT_GE(t_end, 300.0);
+  EXPECT_GT(csv.value(end, "updates"), 0.0);
+  bool loss_logged = false;
+  for (size_t r = 0; r < csv.rows.size(); ++r) {
+    const double loss = csv.value(r, "loss");
+    if (std::isnan(loss)) continue;
+    loss_logged = true;
+    EXPECT_TRUE(std::isfinite(csv.value(r, "grad_norm"))) << "row " << r;
+    EXPECT_GE(loss, 0.0) << "row " << r;
+  }
+  EXPECT_TRUE(loss_logged);
+  // save_interval 0: only the final checkpoint.
+  EXPECT_EQ(checkpoint_steps(dir), std::vector<int64_t>{static_cast<int64_t>(t_end)});
+  const fs::path ckpt = dir / "checkpoints" / std::to_string(static_cast<int64_t>(t_end));
+  for (const char* f : {"agent.pt", "target_agent.pt", "mixer.pt", "target_mixer.pt",
+                        "optimizer.pt", "learner_state.pt", "trainer_state.json"})
+    EXPECT_TRUE(fs::exists(ckpt / f)) << f;
+  EXPECT_EQ(latest_checkpoint(dir.string()), ckpt.string());
+  EXPECT_TRUE(fs::exists(dir / "replays" / ("test_" + std::to_string(int64_t(t_end)) + ".jsonl")));
+  fs::remove_all(dir);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllPresets, PresetSmoke,
+                         ::testing::Values("areq", "areq_wo_atten", "areq_wo_sgeo", "areq_wo_re",
+                                           "areq_wo_re_utd1", "areq_vdn", "qplex", "qmix_rnn",
+                                           "vdn_rnn"),
+                         [](const ::testing::TestParamInfo<std::string>& info) {
+                           return info.param;
+                         });
+
+// ---- schedule ----
+
+// Linear from start to finish over anneal_time env steps, then constant (DESIGN §4):
+// at 25,000 of 50,000 steps, 1 + (.05 - 1) / 2 = .525.
+TEST(Schedule, EpsilonAnnealsLinearlyThenStays) {
+  EXPECT_DOUBLE_EQ(epsilon_at(0, 1.0, 0.05, 50000), 1.0);
+  EXPECT_DOUBLE_EQ(epsilon_at(25000, 1.0, 0.05, 50000), 0.525);
+  EXPECT_DOUBLE_EQ(epsilon_at(50000, 1.0, 0.05, 50000), 0.05);
+  EXPECT_DOUBLE_EQ(epsilon_at(900000, 1.0, 0.05, 50000), 0.05);
+  EXPECT_DOUBLE_EQ(epsilon_at(10, 1.0, 0.05, 0), 0.05);
+}
+
+// Means over episodes: returns (-3, 5) -> 1, goals (1, 4) -> 2.5, one success of two -> .5.
+TEST(Schedule, RoundSummaryAveragesEpisodes) {
+  EpisodeStats a, b;
+  a.episode_return = -3, a.goals_found = 1, a.success = false, a.length = 50, a.collisions = 2;
+  b.episode_return = 5, b.goals_found = 4, b.success = true, b.length = 20, b.collisions = 0;
+  const RoundSummary s = RoundSummary::of({a, b});
+  EXPECT_EQ(s.episodes, 2);
+  EXPECT_DOUBLE_EQ(s.return_mean, 1.0);
+  EXPECT_DOUBLE_EQ(s.goals_found_mean, 2.5);
+  EXPECT_DOUBLE_EQ(s.success_rate, 0.5);
+  EXPECT_DOUBLE_EQ(s.ep_length_mean, 35.0);
+  EXPECT_DOUBLE_EQ(s.collisions_mean, 1.0);
+  EXPECT_EQ(RoundSummary::of({}).episodes, 0);
+}
+
+// ---- resume ----
+
+// Columns that depend on the wall clock, not on the run.
+bool timing_column(const std::string& name) {
+  return name == "steps_per_s" || name == "updates_per_s" || name == "wall_time_s" ||
+         name.rfind("time_", 0) == 0;
+}
+
+// A run stopped after its first checkpoint and resumed ends exactly like the run that never
+// stopped: same metrics rows (t_env, episodes, updates, epsilon, test and training statistics,
+// loss), same final counters and RNG state, same final networks.
+TEST(TrainerResume, ContinuesEveryCounterAndMatchesTheUninterruptedRun) {
+  const RunConfig config = tiny_config(
+      "areq", {"t_max=600", "batch_size_run=2", "test_interval=200", "log_interval=200",
+               "save_interval=200", "save_buffer=true", "embed_dim=16", "rnn_hidden_dim=16",
+               "mixing_embed_dim=8", "hypernet_embed=16", "target_update_interval=5"});
+  const fs::path a = test_dir("_a"), b = test_dir("_b");
+  Trainer(config, a.string(), false, TrainerOptions{false}).run();
+  Trainer(config, b.string(), false, TrainerOptions{false}).run();
+
+  // Keep only b's first checkpoint, as if it had crashed right after writing it.
+  const std::vector<int64_t> steps = checkpoint_steps(b);
+  ASSERT_GE(steps.size(), 3u) << "expected checkpoints every ~200 of 600 steps";
+  EXPECT_EQ(checkpoint_steps(a), steps);
+  for (size_t i = 1; i < steps.size(); ++i)
+    fs::remove_all(b / "checkpoints" / std::to_string(steps[i]));
+  const fs::path first = b / "checkpoints" / std::to_string(steps[0]);
+  ASSERT_EQ(latest_checkpoint(b.string()), first.string());
+  const nlohmann::json at_first = read_json(first / "trainer_state.json");
+  EXPECT_EQ(at_first.at("t_env").get<int64_t>(), steps[0]);
+  EXPECT_GE(steps[0], 200);
+  EXPECT_GT(at_first.at("episodes").get<int64_t>(), 0);
+  EXPECT_TRUE(fs::exists(first / "buffer.pt"));
+
+  Trainer(config, b.string(), /*resume=*/true, TrainerOptions{false}).run();
+
+  const Csv ma = read_csv(a / "metrics.csv"), mb = read_csv(b / "metrics.csv");
+  ASSERT_EQ(ma.header, mb.header);
+  ASSERT_EQ(ma.rows.size(), mb.rows.size());
+  for (size_t r = 0; r < ma.rows.size(); ++r) {
+    for (size_t c = 0; c < ma.header.size(); ++c) {
+      if (!timing_column(ma.header[c])) {
+        EXPECT_EQ(ma.rows[r][c], mb.rows[r][c]) << "row " << r << " column " << ma.header[c];
+      }
+    }
+  }
+  // Counters only grow across the resume point.
+  for (size_t r = 1; r < mb.rows.size(); ++r) {
+    EXPECT_GT(mb.value(r, "t_env"), mb.value(r - 1, "t_env")) << r;
+    EXPECT_GT(mb.value(r, "episodes"), mb.value(r - 1, "episodes")) << r;
+    EXPECT_GE(mb.value(r, "updates"), mb.value(r - 1, "updates")) << r;
+  }
+  // The metrics.jsonl rows were truncated and continued the same way.
+  auto jsonl_rows = [](const fs::path& p) {
+    std::ifstream in(p);
+    std::string line;
+    size_t n = 0;
+    while (std::getline(in, line)) n += line.empty() ? 0 : 1;
+    return n;
+  };
+  EXPECT_EQ(jsonl_rows(a / "metrics.jsonl"), ma.rows.size());
+  EXPECT_EQ(jsonl_rows(b / "metrics.jsonl"), mb.rows.size());
+
+  const std::vector<int64_t> final_steps = checkpoint_steps(a);
+  EXPECT_EQ(checkpoint_steps(b), final_steps);
+  const fs::path last_a = latest_checkpoint(a.string()), last_b = latest_checkpoint(b.string());
+  ASSERT_FALSE(last_a.empty());
+  EXPECT_EQ(last_a.filename().string(), last_b.filename().string());
+  const nlohmann::json sa = read_json(last_a / "trainer_state.json");
+  const nlohmann::json sb = read_json(last_b / "trainer_state.json");
+  for (const char* key :
+       {"t_env", "episodes", "rounds", "last_test_t", "last_log_t", "last_save_t", "act_rng"})
+    EXPECT_EQ(sa.at(key), sb.at(key)) << key;
+  EXPECT_GT(sb.at("episodes").get<int64_t>(), at_first.at("episodes").get<int64_t>());
+
+  // Same final networks, targets and optimizer-driven counters.
+  const EnvSpec spec = make_spec(config.env);
+  QLearner la(config, spec, torch::kCPU, 1), lb(config, spec, torch::kCPU, 2);
+  la.load(last_a.string());
+  lb.load(last_b.string());
+  EXPECT_GT(la.updates(), 0);
+  EXPECT_EQ(la.updates(), lb.updates());
+  const auto pa = la.agent()->named_parameters(), pb = lb.agent()->named_parameters();
+  for (const auto& item : pa) EXPECT_TRUE(torch::equal(item.value(), pb[item.key()])) << item.key();
+  const auto ta = la.target_agent()->named_parameters(), tb = lb.target_agent()->named_parameters();
+  for (const auto& item : ta) EXPECT_TRUE(torch::equal(item.value(), tb[item.key()])) << item.key();
+  for (int i = 0; i < 4; ++i) EXPECT_EQ(la.rng().state()[i], lb.rng().state()[i]);
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+TEST(TrainerResume, LatestCheckpointIsTheLargestCompleteOne) {
+  const fs::path dir = test_dir();
+  EXPECT_EQ(latest_checkpoint(dir.string()), "");  // no folder at all
+  for (const char* name : {"200", "30", "1000", "5000.tmp", "9999", "abc"}) {
+    fs::create_directories(dir / "checkpoints" / name);
+    if (std::string(name) != "9999")
+      std::ofstream(dir / "checkpoints" / name / "trainer_state.json") << "{}";
+  }
+  // 1000 > 200 > 30 by number ("30" > "1000" as text); 9999 has no trainer_state.json (an
+  // unfinished write), 5000.tmp and abc are not checkpoint names.
+  EXPECT_EQ(latest_checkpoint(dir.string()), (dir / "checkpoints" / "1000").string());
+  fs::remove_all(dir);
+}
+
+TEST(TrainerResume, ResumeWithoutCheckpointIsAnError) {
+  const fs::path dir = test_dir();
+  const RunConfig config = tiny_config("areq", {"t_max=100"});
+  try {
+    Trainer(config, dir.string(), /*resume=*/true, TrainerOptions{false});
+    FAIL() << "no error";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
+  }
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace areq

@@ -122,11 +122,11 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
   // s_geodesic: one A* search per agent-goal pair.
   if (out.state) {
     for (int i = 0; i < s.n_agents; ++i)
-      for (int k = 0; k < s.n_goals; ++k)
+      for (int k = 0; k < s.n_goals; ++k) {
+        const int d = collected[k] ? -1 : astar_distance(grid, agents[i], goals[k]);
         out.state[i * s.n_goals + k] =
-            collected[k] ? -1.0f
-                         : static_cast<float>(astar_distance(grid, agents[i], goals[k])) /
-                               static_cast<float>(grid.num_cells());
+            d < 0 ? -1.0f : static_cast<float>(d) / static_cast<float>(grid.num_cells());
+      }
   }
 }
 

@@ -362,7 +362,8 @@ void GapEnv::write_observations(const ObsOut& out) const {
       const int32_t* dist = geodesic_.data() + static_cast<size_t>(grid_.index(agents_[i])) * s.n_goals;
       float* geo = out.state + i * s.n_goals;
       for (int k = 0; k < s.n_goals; ++k)
-        geo[k] = collected_[k] ? -1.0f : static_cast<float>(dist[k]) / cells;
+        geo[k] = collected_[k] || dist[k] == kUnreachable ? -1.0f
+                                                          : static_cast<float>(dist[k]) / cells;
     }
   }
 }

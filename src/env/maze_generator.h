@@ -12,8 +12,8 @@ namespace areq {
 struct MazeParams {
   int size_min = 20;
   int size_max = 20;
-  double density_min = 0.3;
-  double density_max = 0.3;
+  double density_min = 0.2;  // the default scenario's values (configs/scenarios/default.yaml)
+  double density_max = 0.4;
   int wall_components_min = 1;
   int wall_components_max = 8;
   double go_straight = 0.8;

@@ -12,6 +12,6 @@ echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 
 echo "== tests under ASan + UBSan (env, config) =="
-CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON
+CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON -DAREQ_ENV_ONLY=ON
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --output-on-failure -j "$(nproc)" -L 'env|config')

@@ -19,8 +19,9 @@ Command add_bench_command(CLI::App& app) {
   env->add_option("--threads", opt->threads, "Worker threads (repeatable, e.g. --threads 1 2)")
       ->capture_default_str()
       ->check(CLI::Range(1, 1024));
-  env->add_option("--envs", opt->envs, "Envs in the pool")->capture_default_str()->check(
-      CLI::Range(1, 1 << 20));
+  env->add_option("--envs", opt->envs, "Envs in the pool")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 1 << 20));
   env->add_option("--seconds", opt->seconds, "Measuring time per configuration")
       ->capture_default_str()
       ->check(CLI::Range(0.01, 3600.0));

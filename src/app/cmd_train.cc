@@ -28,12 +28,14 @@ struct TrainOptions {
 int run_train(const TrainOptions& opt) {
   if (!opt.resume.empty()) {
     if (!opt.overrides.empty() || !opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
-      throw ConfigError("--resume continues a run with its saved config.yaml; drop --set, "
-                        "--scenario, --seed and --out");
+      throw ConfigError(
+          "--resume continues a run with its saved config.yaml; drop --set, "
+          "--scenario, --seed and --out");
     const RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
     Trainer trainer(config, opt.resume, /*resume=*/true, TrainerOptions{!opt.quiet});
     const RoundSummary s = trainer.run();
-    std::cout << nlohmann::json({{"run", trainer.run_dir()}, {"test_success_rate", s.success_rate},
+    std::cout << nlohmann::json({{"run", trainer.run_dir()},
+                                 {"test_success_rate", s.success_rate},
                                  {"test_goals_found_mean", s.goals_found_mean}})
                      .dump()
               << "\n";
@@ -51,7 +53,8 @@ int run_train(const TrainOptions& opt) {
                       " to continue it, or another folder");
   Trainer trainer(config, run_dir, /*resume=*/false, TrainerOptions{!opt.quiet});
   const RoundSummary s = trainer.run();
-  std::cout << nlohmann::json({{"run", trainer.run_dir()}, {"test_success_rate", s.success_rate},
+  std::cout << nlohmann::json({{"run", trainer.run_dir()},
+                               {"test_success_rate", s.success_rate},
                                {"test_goals_found_mean", s.goals_found_mean}})
                    .dump()
             << "\n";
@@ -84,7 +87,8 @@ int run_eval(const EvalOptions& opt) {
   learner.load(ckpt);
   const int episodes = opt.episodes > 0 ? opt.episodes : config.test_nepisode;
   std::vector<EpisodeRecord> records;
-  const RoundSummary s = evaluate(learner, config, episodes, opt.record.empty() ? nullptr : &records);
+  const RoundSummary s =
+      evaluate(learner, config, episodes, opt.record.empty() ? nullptr : &records);
   if (!opt.record.empty()) {
     JsonlWriter writer(opt.record);
     for (const auto& r : records) writer.write_line(to_json_line(r));
@@ -115,7 +119,8 @@ Command add_train_command(CLI::App& app) {
                   "Override a key: key=value, env.KEY=VALUE for scenario keys (repeatable)");
   sub->add_option("--seed", opt->seed, "Run seed (overrides the config)");
   sub->add_option("--out", opt->out, "Run folder (default results/<name>__seed<k>__<time>)");
-  sub->add_option("--resume", opt->resume, "Continue the run in this folder from its last checkpoint");
+  sub->add_option("--resume", opt->resume,
+                  "Continue the run in this folder from its last checkpoint");
   sub->add_flag("--quiet", opt->quiet, "No progress lines");
   return [opt] { return run_train(*opt); };
 }

@@ -1,11 +1,24 @@
 // Entry point of the `areq` command-line tool: one binary, one subcommand per job.
+#include <malloc.h>
+
 #include <iostream>
 #include <map>
 #include <stdexcept>
 
 #include "app/commands.h"
 
+// LibTorch allocates and frees tensors of megabytes in every update. By default glibc serves
+// those with mmap and returns them with munmap, so every update page-faults its memory in again;
+// measured here, that made an AREQ update 2x slower (494 -> 240 ms). Keep freed memory in the
+// heap instead (allocations up to 32 MB, no trimming below 1 GB).
+void keep_freed_memory() {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  mallopt(M_TOP_PAD, 64 << 20);
+}
+
 int main(int argc, char** argv) {
+  keep_freed_memory();
   CLI::App app{"areq: attention-based randomized ensemble multi-agent Q-learning on GAP"};
   app.require_subcommand(1);
   std::map<std::string, areq::Command> commands;

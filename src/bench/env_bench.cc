@@ -108,8 +108,8 @@ class NaivePool {
   std::vector<uint8_t> resets_;
 };
 
-nlohmann::json line(const std::string& impl, const ScenarioConfig& config, int threads,
-                    int envs, const Throughput& t) {
+nlohmann::json line(const std::string& impl, const ScenarioConfig& config, int threads, int envs,
+                    const Throughput& t) {
   const double env_steps = t.transitions / t.seconds;
   return {{"bench", "env"},
           {"impl", impl},
@@ -154,7 +154,8 @@ int run_env_bench(const EnvBenchOptions& opt, std::ostream& out) {
         return resets;
       });
       nlohmann::json fast = line("fast", config, threads, opt.envs, t);
-      if (opt.naive && naive_rate > 0) fast["speedup_vs_naive"] = (t.transitions / t.seconds) / naive_rate;
+      if (opt.naive && naive_rate > 0)
+        fast["speedup_vs_naive"] = (t.transitions / t.seconds) / naive_rate;
       out << fast.dump() << std::endl;
     }
   }

@@ -13,9 +13,9 @@ struct EnvBenchOptions {
   std::vector<std::string> scenarios = {"default"};
   std::vector<std::string> overrides;  // --set key=value, applied to every scenario
   std::vector<int> threads = {1};
-  int envs = 64;          // envs in the pool
-  double seconds = 2.0;   // measuring time per configuration
-  bool naive = true;      // also measure the naive reference and print the ratio
+  int envs = 64;         // envs in the pool
+  double seconds = 2.0;  // measuring time per configuration
+  bool naive = true;     // also measure the naive reference and print the ratio
   unsigned long long seed = 0;
 };
 

@@ -24,7 +24,7 @@ PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
     shared = s.local_map_size() + s.local_goals_size() + s.goal_dist_size() + E;
     shared_is_data = true;
   } else {
-    f.on_data += 2.0 * 16 * side * side * 2 * 9;          // conv 3x3, 2 -> 16 channels
+    f.on_data += 2.0 * 16 * side * side * 2 * 9;           // conv 3x3, 2 -> 16 channels
     f.on_activations += 2.0 * (16 * side * side + E) * d;  // FC to e_lm
     shared = d;
     member = d;
@@ -60,8 +60,8 @@ double update_gflop(const RunConfig& c, const EnvSpec& s, int64_t B, int64_t T) 
     flops += mix_rows * (state_layers * 3 + hyper * 4 + mixing * (3 * N + 1));
   } else if (c.mixer == "qplex") {
     const double vw = 2.0 * S * 2 * He, vw2 = 2.0 * He * n * 2;
-    const double lambda = 2.0 * S * c.qplex_num_kernel * (1 + n) +
-                          2.0 * (S + n * A) * c.qplex_num_kernel * n;
+    const double lambda =
+        2.0 * S * c.qplex_num_kernel * (1 + n) + 2.0 * (S + n * A) * c.qplex_num_kernel * n;
     flops += mix_rows * (vw * 3 + vw2 * 4 + lambda * 2);
   }
   return flops / 1e9;

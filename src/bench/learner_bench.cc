@@ -1,10 +1,12 @@
 // `areq bench learner`: ms per update, FLOPs, SGEMM peak and efficiency (see learner_bench.h).
 #include "bench/learner_bench.h"
 
+#include <torch/csrc/autograd/profiler.h>
 #include <algorithm>
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
-#include <torch/csrc/autograd/profiler.h>
 
 #include "bench/flops.h"
 #include "bench/pymarl_qmix.h"
@@ -20,6 +22,11 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+double median(std::vector<double> xs) {
+  std::sort(xs.begin(), xs.end());
+  return xs[xs.size() / 2];
+}
+
 template <typename Fn>
 double median_ms(int warmup, int iters, Fn fn) {
   for (int i = 0; i < warmup; ++i) fn();
@@ -29,8 +36,25 @@ double median_ms(int warmup, int iters, Fn fn) {
     fn();
     ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
   }
-  std::sort(ms.begin(), ms.end());
-  return ms[ms.size() / 2];
+  return median(ms);
+}
+
+// Medians of several updates timed in turns (a, b, c, a, b, c, ...), so that a slow spell of
+// the machine hits every variant alike and the ratios stay meaningful.
+std::vector<double> interleaved_median_ms(int warmup, int iters,
+                                          const std::vector<std::function<void()>>& fns) {
+  for (int i = 0; i < warmup; ++i)
+    for (const auto& fn : fns) fn();
+  std::vector<std::vector<double>> ms(fns.size());
+  for (int i = 0; i < iters; ++i)
+    for (size_t k = 0; k < fns.size(); ++k) {
+      const auto t0 = Clock::now();
+      fns[k]();
+      ms[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+    }
+  std::vector<double> out;
+  for (const auto& m : ms) out.push_back(median(m));
+  return out;
 }
 
 // A large SGEMM under the current thread settings: the machine's practical peak.
@@ -67,38 +91,53 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
 
     const double gemm = sgemm_gflops();
     const double gflop = update_gflop(config, spec, B, T);
-    const double ms = median_ms(opt.warmup, opt.iters, [&] { learner.train(batch); });
+    QLearner naive(config, spec, torch::Device(torch::kCPU), config.seed);
+    naive.set_per_step_forward(true);
+    std::unique_ptr<PymarlQmix> pymarl;
+    if (opt.pymarl) pymarl = std::make_unique<PymarlQmix>(config, spec);
+    std::vector<std::function<void()>> variants = {[&] { learner.train(batch); }};
+    if (opt.naive) variants.push_back([&] { naive.train(batch); });
+    if (opt.pymarl) variants.push_back([&] { pymarl->train(batch); });
+    const std::vector<double> times = interleaved_median_ms(opt.warmup, opt.iters, variants);
+    const double ms = times[0];
     if (!opt.profile.empty()) {
       torch::autograd::profiler::RecordProfile guard(opt.profile);
       learner.train(batch);
     }
     nlohmann::json line = {
-        {"bench", "learner"}, {"config", config.name}, {"agent", config.agent},
-        {"mixer", config.mixer}, {"ensemble", config.ensemble_size},
-        {"batch_size", B}, {"T", T}, {"n_agents", spec.n_agents},
+        {"bench", "learner"},
+        {"config", config.name},
+        {"agent", config.agent},
+        {"mixer", config.mixer},
+        {"ensemble", config.ensemble_size},
+        {"batch_size", B},
+        {"T", T},
+        {"n_agents", spec.n_agents},
         {"obs_dim", spec.local_map_size() + spec.local_goals_size() + spec.goal_dist_size() +
                         obs_features(config, spec).extra_dim()},
         {"state_dim", selected_state_dim(spec, config.state_parts)},
-        {"threads", threads}, {"torch_threads", at::get_num_threads()},
-        {"blas_threads", blas_threads()}, {"iters", opt.iters},
-        {"ms_per_update", ms}, {"gflop_per_update", gflop}, {"gemm_gflops", gemm},
+        {"threads", threads},
+        {"torch_threads", at::get_num_threads()},
+        {"blas_threads", blas_threads()},
+        {"iters", opt.iters},
+        {"ms_per_update", ms},
+        {"gflop_per_update", gflop},
+        {"gemm_gflops", gemm},
         {"achieved_gflops", gflop / (ms * 1e-3)},
         {"efficiency", gflop / (ms * 1e-3) / gemm}};
+    size_t next = 1;
     if (opt.naive) {
-      QLearner naive(config, spec, torch::Device(torch::kCPU), config.seed);
-      naive.set_per_step_forward(true);
-      const double naive_ms = median_ms(opt.warmup, opt.iters, [&] { naive.train(batch); });
+      const double naive_ms = times[next++];
       line["naive_ms_per_update"] = naive_ms;
       line["speedup_vs_naive"] = naive_ms / ms;
     }
     if (opt.pymarl) {
-      PymarlQmix pymarl(config, spec);
-      const double pymarl_ms = median_ms(opt.warmup, opt.iters, [&] { pymarl.train(batch); });
+      const double pymarl_ms = times[next++];
       const double pymarl_gflop = pymarl_update_gflop(config, spec, B, T);
       line["pymarl_qmix_ms_per_update"] = pymarl_ms;
       line["pymarl_qmix_gflop_per_update"] = pymarl_gflop;
       line["pymarl_qmix_efficiency"] = pymarl_gflop / (pymarl_ms * 1e-3) / gemm;
-      line["pymarl_qmix_input_dim"] = pymarl.input_dim();
+      line["pymarl_qmix_input_dim"] = pymarl->input_dim();
       line["speedup_vs_pymarl_qmix"] = pymarl_ms / ms;
     }
     out << line.dump() << std::endl;

@@ -68,8 +68,8 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
   const auto& agents = env.agent_cells();
   const auto& goals = env.goal_cells();
   const auto& collected = env.goal_collected();
-  const double diagonal = std::sqrt(double(grid.rows()) * grid.rows() +
-                                    double(grid.cols()) * grid.cols());
+  const double diagonal =
+      std::sqrt(double(grid.rows()) * grid.rows() + double(grid.cols()) * grid.cols());
 
   for (int i = 0; i < s.n_agents; ++i) {
     const Cell me = agents[i];

@@ -12,18 +12,19 @@ PymarlQmix::Agent::Agent(int64_t input, int64_t hidden, int64_t actions) {
 }
 
 PymarlQmix::Mixer::Mixer(int64_t S, int64_t n, int64_t E, int64_t He) : n_agents(n), embed(E) {
-  hyper_w_1 = register_module(
-      "hyper_w_1", torch::nn::Sequential(torch::nn::Linear(S, He), torch::nn::ReLU(),
-                                         torch::nn::Linear(He, E * n)));
+  hyper_w_1 = register_module("hyper_w_1",
+                              torch::nn::Sequential(torch::nn::Linear(S, He), torch::nn::ReLU(),
+                                                    torch::nn::Linear(He, E * n)));
   hyper_w_final = register_module(
-      "hyper_w_final", torch::nn::Sequential(torch::nn::Linear(S, He), torch::nn::ReLU(),
-                                             torch::nn::Linear(He, E)));
+      "hyper_w_final",
+      torch::nn::Sequential(torch::nn::Linear(S, He), torch::nn::ReLU(), torch::nn::Linear(He, E)));
   hyper_b_1 = register_module("hyper_b_1", torch::nn::Linear(S, E));
   v = register_module("V", torch::nn::Sequential(torch::nn::Linear(S, E), torch::nn::ReLU(),
                                                  torch::nn::Linear(E, 1)));
 }
 
-torch::Tensor PymarlQmix::Mixer::forward(const torch::Tensor& agent_qs, const torch::Tensor& states) {
+torch::Tensor PymarlQmix::Mixer::forward(const torch::Tensor& agent_qs,
+                                         const torch::Tensor& states) {
   const int64_t bs = agent_qs.size(0);
   const torch::Tensor s = states.reshape({-1, states.size(-1)});
   const torch::Tensor q = agent_qs.view({-1, 1, n_agents});
@@ -43,21 +44,23 @@ PymarlQmix::PymarlQmix(const RunConfig& config, const EnvSpec& spec)
   agent_ = std::make_shared<Agent>(input_dim_, config.rnn_hidden_dim, A);
   target_agent_ = std::make_shared<Agent>(input_dim_, config.rnn_hidden_dim, A);
   mixer_ = std::make_shared<Mixer>(state_dim_, n, config.mixing_embed_dim, config.hypernet_embed);
-  target_mixer_ = std::make_shared<Mixer>(state_dim_, n, config.mixing_embed_dim, config.hypernet_embed);
+  target_mixer_ =
+      std::make_shared<Mixer>(state_dim_, n, config.mixing_embed_dim, config.hypernet_embed);
   copy_module_state(*agent_, *target_agent_);
   copy_module_state(*mixer_, *target_mixer_);
   for (auto& p : agent_->parameters()) params_.push_back(p);
   for (auto& p : mixer_->parameters()) params_.push_back(p);
   optimizer_ = std::make_unique<torch::optim::RMSprop>(
-      params_, torch::optim::RMSpropOptions(config.lr).alpha(config.optim_alpha).eps(config.optim_eps));
+      params_,
+      torch::optim::RMSpropOptions(config.lr).alpha(config.optim_alpha).eps(config.optim_eps));
 }
 
 // pymarl's BasicMAC._build_inputs: [obs_t, one-hot last action, one-hot agent id].
 torch::Tensor PymarlQmix::agent_inputs(const EpisodeBatch& b, int64_t t) const {
   const int64_t B = b.batch_size(), n = spec_.n_agents, A = spec_.n_actions;
-  std::vector<torch::Tensor> parts = {
-      b.local_map.select(1, t).reshape({B, n, -1}), b.local_goals.select(1, t).reshape({B, n, -1}),
-      b.goal_dist.select(1, t)};
+  std::vector<torch::Tensor> parts = {b.local_map.select(1, t).reshape({B, n, -1}),
+                                      b.local_goals.select(1, t).reshape({B, n, -1}),
+                                      b.goal_dist.select(1, t)};
   parts.push_back(t == 0 ? torch::zeros({B, n, A})
                          : torch::one_hot(b.actions.select(1, t - 1), A).to(torch::kFloat32));
   parts.push_back(torch::eye(n).unsqueeze(0).expand({B, -1, -1}));

@@ -27,7 +27,8 @@ struct Field {
 void read_value(int& out, const YAML::Node& v, const std::string& s, const std::string& k) {
   const int64_t x = yaml_int(v, s, k);
   if (x < -2147483647LL || x > 2147483647LL)
-    throw ConfigError(s + ": " + k + " = " + yaml_text(v) + " is invalid: expected a 32-bit integer");
+    throw ConfigError(s + ": " + k + " = " + yaml_text(v) +
+                      " is invalid: expected a 32-bit integer");
   out = static_cast<int>(x);
 }
 void read_value(int64_t& out, const YAML::Node& v, const std::string& s, const std::string& k) {
@@ -50,9 +51,7 @@ void read_value(std::vector<std::string>& out, const YAML::Node& v, const std::s
   out = yaml_string_list(v, s, k);
 }
 
-void write_value(YAML::Emitter& e, const std::vector<std::string>& v) {
-  e << YAML::Flow << v;
-}
+void write_value(YAML::Emitter& e, const std::vector<std::string>& v) { e << YAML::Flow << v; }
 template <typename T>
 void write_value(YAML::Emitter& e, const T& v) {
   e << v;
@@ -163,14 +162,17 @@ std::string find_config_file(const std::string& name_or_path, const std::string&
 void apply_env_map(ScenarioConfig& env, const YAML::Node& map, const std::string& source) {
   if (!map || map.IsNull()) return;
   if (!map.IsMap()) throw ConfigError(source + ": env must be a mapping of scenario keys");
-  for (const auto& item : map) set_scenario_key(env, item.first.as<std::string>(), item.second, source + " env");
+  for (const auto& item : map)
+    set_scenario_key(env, item.first.as<std::string>(), item.second, source + " env");
 }
 
 void read_all_fields(RunConfig& config, const YAML::Node& merged,
                      const std::vector<std::string>& sources, const std::string& where) {
   for (const Field& f : fields()) {
     const YAML::Node v = merged[f.key];
-    if (!v) throw ConfigError(where + ": the key '" + f.key + "' has no value (default.yaml must set it)");
+    if (!v)
+      throw ConfigError(where + ": the key '" + f.key +
+                        "' has no value (default.yaml must set it)");
     const std::string& src = sources.empty() ? where : sources[&f - fields().data()];
     f.read(config, v, src);
   }
@@ -218,16 +220,20 @@ RunConfig load_run_config(const ConfigRequest& request) {
     const YAML::Node preset = load_yaml_file(path);
     for (const auto& item : preset) {
       const std::string key = item.first.as<std::string>();
-      if (key == "env") env_layers.emplace_back(item.second, path);
-      else set_key(key, item.second, path);
+      if (key == "env")
+        env_layers.emplace_back(item.second, path);
+      else
+        set_key(key, item.second, path);
     }
   }
   std::vector<std::string> env_sets;
   for (const std::string& o : request.overrides) {
     std::string key;
     const YAML::Node value = parse_set_value(o, key);
-    if (key.rfind("env.", 0) == 0) env_sets.push_back(o.substr(4));
-    else set_key(key, value, "--set");
+    if (key.rfind("env.", 0) == 0)
+      env_sets.push_back(o.substr(4));
+    else
+      set_key(key, value, "--set");
   }
   if (!request.scenario.empty()) set_key("scenario", YAML::Node(request.scenario), "--scenario");
 
@@ -249,9 +255,12 @@ RunConfig load_resolved_config(const std::string& path) {
   RunConfig config;
   for (const auto& item : root) {
     const std::string key = item.first.as<std::string>();
-    if (key == "env") apply_env_map(config.env, item.second, path);
-    else if (!find_field(key)) unknown_key(path, key);
-    else merged[key] = item.second;
+    if (key == "env")
+      apply_env_map(config.env, item.second, path);
+    else if (!find_field(key))
+      unknown_key(path, key);
+    else
+      merged[key] = item.second;
   }
   read_all_fields(config, merged, {}, path);
   validate_scenario(config.env, path);
@@ -325,9 +334,11 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   if (c.epsilon_anneal_time < 0)
     fail("epsilon_anneal_time", std::to_string(c.epsilon_anneal_time), "an integer >= 0");
   positive("test_interval", static_cast<double>(c.test_interval));
-  if (c.test_nepisode < 0) fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 0");
+  if (c.test_nepisode < 0)
+    fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 0");
   positive("log_interval", static_cast<double>(c.log_interval));
-  if (c.save_interval < 0) fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");
+  if (c.save_interval < 0)
+    fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");
   positive("torch_threads", c.torch_threads);
   positive("env_threads", c.env_threads);
   if (c.blas_threads < 0) fail("blas_threads", std::to_string(c.blas_threads), "an integer >= 0");

@@ -22,8 +22,8 @@ namespace {
 
 // A number, or [min, max].
 template <typename T, typename Parse>
-void as_range(const YAML::Node& v, const std::string& source, const std::string& key, T& lo,
-              T& hi, Parse parse) {
+void as_range(const YAML::Node& v, const std::string& source, const std::string& key, T& lo, T& hi,
+              Parse parse) {
   if (v.IsSequence()) {
     if (v.size() != 2)
       throw ConfigError(source + ": " + key + " = " + yaml_text(v) +
@@ -53,32 +53,46 @@ std::string as_string(const YAML::Node& v, const std::string& source, const std:
 
 const std::vector<std::string>& scenario_keys() {
   static const std::vector<std::string> keys = {
-      "name",          "n_agents",        "n_goals",      "size",
-      "density",       "wall_components", "go_straight",  "map_file",
-      "fov",           "max_local_goals", "episode_limit", "reward_step",
-      "reward_goal",   "reward_collision", "max_map_attempts"};
+      "name",        "n_agents",         "n_goals",         "size",
+      "density",     "wall_components",  "go_straight",     "map_file",
+      "fov",         "max_local_goals",  "episode_limit",   "reward_step",
+      "reward_goal", "reward_collision", "max_map_attempts"};
   return keys;
 }
 
 void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Node& v,
                       const std::string& src) {
   MazeParams& m = c.maze;
-  if (key == "name") c.name = as_string(v, src, key);
-  else if (key == "n_agents") c.n_agents = as_int(v, src, key);
-  else if (key == "n_goals") c.n_goals = as_int(v, src, key);
-  else if (key == "size") as_range(v, src, key, m.size_min, m.size_max, as_int);
-  else if (key == "density") as_range(v, src, key, m.density_min, m.density_max, as_double);
+  if (key == "name")
+    c.name = as_string(v, src, key);
+  else if (key == "n_agents")
+    c.n_agents = as_int(v, src, key);
+  else if (key == "n_goals")
+    c.n_goals = as_int(v, src, key);
+  else if (key == "size")
+    as_range(v, src, key, m.size_min, m.size_max, as_int);
+  else if (key == "density")
+    as_range(v, src, key, m.density_min, m.density_max, as_double);
   else if (key == "wall_components")
     as_range(v, src, key, m.wall_components_min, m.wall_components_max, as_int);
-  else if (key == "go_straight") m.go_straight = as_double(v, src, key);
-  else if (key == "map_file") c.map_file = v.IsNull() ? "" : as_string(v, src, key);
-  else if (key == "fov") c.fov = as_int(v, src, key);
-  else if (key == "max_local_goals") c.max_local_goals = as_int(v, src, key);
-  else if (key == "episode_limit") c.episode_limit = as_int(v, src, key);
-  else if (key == "reward_step") c.reward_step = as_double(v, src, key);
-  else if (key == "reward_goal") c.reward_goal = as_double(v, src, key);
-  else if (key == "reward_collision") c.reward_collision = as_double(v, src, key);
-  else if (key == "max_map_attempts") c.max_map_attempts = as_int(v, src, key);
+  else if (key == "go_straight")
+    m.go_straight = as_double(v, src, key);
+  else if (key == "map_file")
+    c.map_file = v.IsNull() ? "" : as_string(v, src, key);
+  else if (key == "fov")
+    c.fov = as_int(v, src, key);
+  else if (key == "max_local_goals")
+    c.max_local_goals = as_int(v, src, key);
+  else if (key == "episode_limit")
+    c.episode_limit = as_int(v, src, key);
+  else if (key == "reward_step")
+    c.reward_step = as_double(v, src, key);
+  else if (key == "reward_goal")
+    c.reward_goal = as_double(v, src, key);
+  else if (key == "reward_collision")
+    c.reward_collision = as_double(v, src, key);
+  else if (key == "max_map_attempts")
+    c.max_map_attempts = as_int(v, src, key);
   else {
     std::string known;
     for (const auto& k : scenario_keys()) known += (known.empty() ? "" : ", ") + k;
@@ -118,7 +132,8 @@ ScenarioConfig load_scenario_file(const std::string& path) {
 
 bool is_config_path(const std::string& s) {
   auto ends_with = [&](const std::string& suffix) {
-    return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
+    return s.size() >= suffix.size() &&
+           s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
   };
   return s.find('/') != std::string::npos || ends_with(".yaml") || ends_with(".yml");
 }
@@ -175,8 +190,8 @@ std::string scenario_to_yaml(const ScenarioConfig& c) {
   e << YAML::Key << "n_goals" << YAML::Value << c.n_goals;
   e << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.maze.size_min
     << c.maze.size_max << YAML::EndSeq;
-  e << YAML::Key << "density" << YAML::Value << YAML::Flow << YAML::BeginSeq
-    << c.maze.density_min << c.maze.density_max << YAML::EndSeq;
+  e << YAML::Key << "density" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.maze.density_min
+    << c.maze.density_max << YAML::EndSeq;
   e << YAML::Key << "wall_components" << YAML::Value << YAML::Flow << YAML::BeginSeq
     << c.maze.wall_components_min << c.maze.wall_components_max << YAML::EndSeq;
   e << YAML::Key << "go_straight" << YAML::Value << c.maze.go_straight;

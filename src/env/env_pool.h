@@ -21,19 +21,19 @@
 namespace areq {
 
 struct PoolBuffers {
-  std::vector<float> local_map;              // [B, n, 2, fov, fov]
-  std::vector<float> local_goals;            // [B, n, K, 2]
-  std::vector<int32_t> local_goals_count;    // [B, n]
-  std::vector<float> goal_dist;              // [B, n, 8]
-  std::vector<float> state;                  // [B, state_size]
-  std::vector<float> reward;                 // [B]
-  std::vector<uint8_t> terminated;           // [B]
-  std::vector<uint8_t> truncated;            // [B]
-  std::vector<uint8_t> is_first;             // [B]: 1 when the row starts a new episode
-  std::vector<int32_t> episode_step;         // [B]: t within the episode after this call
-  std::vector<int32_t> goals_collected;      // [B]: this step
-  std::vector<int32_t> collisions;           // [B]: this step
-  std::vector<int64_t> episode_index;        // [B]: e, the env's episode counter
+  std::vector<float> local_map;            // [B, n, 2, fov, fov]
+  std::vector<float> local_goals;          // [B, n, K, 2]
+  std::vector<int32_t> local_goals_count;  // [B, n]
+  std::vector<float> goal_dist;            // [B, n, 8]
+  std::vector<float> state;                // [B, state_size]
+  std::vector<float> reward;               // [B]
+  std::vector<uint8_t> terminated;         // [B]
+  std::vector<uint8_t> truncated;          // [B]
+  std::vector<uint8_t> is_first;           // [B]: 1 when the row starts a new episode
+  std::vector<int32_t> episode_step;       // [B]: t within the episode after this call
+  std::vector<int32_t> goals_collected;    // [B]: this step
+  std::vector<int32_t> collisions;         // [B]: this step
+  std::vector<int64_t> episode_index;      // [B]: e, the env's episode counter
 };
 
 class EnvPool {

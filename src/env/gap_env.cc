@@ -22,11 +22,11 @@ const int kActionDc[kNumActions] = {0, 0, 0, -1, 1};
 // measured counter-clockwise from "right": sector k covers [k*45, (k+1)*45). Exact integer
 // tests, so the boundaries (0, 45, 90, ... degrees) fall where the half-open intervals say.
 int sector_of(int drow, int dcol) {
-  const int x = dcol, y = -drow;  // y points up
-  if (y >= 0 && x > 0) return y < x ? 0 : 1;     // [0, 90)
-  if (x <= 0 && y > 0) return y > -x ? 2 : 3;    // [90, 180)
-  if (y <= 0 && x < 0) return -y < -x ? 4 : 5;   // [180, 270)
-  return x < -y ? 6 : 7;                         // [270, 360): x >= 0, y < 0
+  const int x = dcol, y = -drow;                // y points up
+  if (y >= 0 && x > 0) return y < x ? 0 : 1;    // [0, 90)
+  if (x <= 0 && y > 0) return y > -x ? 2 : 3;   // [90, 180)
+  if (y <= 0 && x < 0) return -y < -x ? 4 : 5;  // [180, 270)
+  return x < -y ? 6 : 7;                        // [270, 360): x >= 0, y < 0
 }
 
 }  // namespace
@@ -285,7 +285,8 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
   if (view) {
     const float* src = padded_obstacles_.data() + static_cast<size_t>(me.row) * padded_cols_ +
                        me.col;  // window's top-left in padded coordinates
-    for (int r = 0; r < F; ++r) std::memcpy(view + r * F, src + r * padded_cols_, F * sizeof(float));
+    for (int r = 0; r < F; ++r)
+      std::memcpy(view + r * F, src + r * padded_cols_, F * sizeof(float));
     float* others = view + FF;
     std::memset(others, 0, FF * sizeof(float));
     for (int j = 0; j < spec_.n_agents; ++j) {
@@ -312,8 +313,9 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
     const double diagonal = std::sqrt(static_cast<double>(grid_.rows()) * grid_.rows() +
                                       static_cast<double>(grid_.cols()) * grid_.cols());
     for (int s = 0; s < kNumSectors; ++s)
-      nearest[s] = nearest_d2[s] < 0 ? -1.0f
-                                     : static_cast<float>(std::sqrt(double(nearest_d2[s])) / diagonal);
+      nearest[s] = nearest_d2[s] < 0
+                       ? -1.0f
+                       : static_cast<float>(std::sqrt(double(nearest_d2[s])) / diagonal);
     std::memcpy(goal_dist, nearest, sizeof(nearest));
   }
   if (local_goals || count) {
@@ -354,16 +356,18 @@ void GapEnv::write_observations(const ObsOut& out) const {
   }
   if (out.state) {
     if (!compute_fields_) {
-      throw std::logic_error("write_observations: the state needs the distance fields, which "
-                             "set_compute_distance_fields(false) turned off");
+      throw std::logic_error(
+          "write_observations: the state needs the distance fields, which "
+          "set_compute_distance_fields(false) turned off");
     }
     const float cells = static_cast<float>(grid_.num_cells());
     for (int i = 0; i < s.n_agents; ++i) {
-      const int32_t* dist = geodesic_.data() + static_cast<size_t>(grid_.index(agents_[i])) * s.n_goals;
+      const int32_t* dist =
+          geodesic_.data() + static_cast<size_t>(grid_.index(agents_[i])) * s.n_goals;
       float* geo = out.state + i * s.n_goals;
       for (int k = 0; k < s.n_goals; ++k)
-        geo[k] = collected_[k] || dist[k] == kUnreachable ? -1.0f
-                                                          : static_cast<float>(dist[k]) / cells;
+        geo[k] =
+            collected_[k] || dist[k] == kUnreachable ? -1.0f : static_cast<float>(dist[k]) / cells;
     }
   }
 }

@@ -96,7 +96,7 @@ class GapEnv {
   const std::vector<int32_t>& last_actions() const { return last_actions_; }
 
  private:
-  void begin_episode();  // shared tail of reset and reset_to
+  void begin_episode();     // shared tail of reset and reset_to
   void compute_geodesic();  // one BFS per goal into geodesic_
   void write_agent_view(int agent, float* local_map, float* local_goals, int32_t* count,
                         float* goal_dist, float* state_map) const;
@@ -119,17 +119,17 @@ class GapEnv {
   std::vector<int32_t> geodesic_;
 
   // Per-cell look-ups, rebuilt at reset and kept up to date by step.
-  std::vector<int32_t> occupant_;   // agent id + 1, or 0
-  std::vector<int32_t> goal_at_;    // uncollected goal id, or -1
+  std::vector<int32_t> occupant_;        // agent id + 1, or 0
+  std::vector<int32_t> goal_at_;         // uncollected goal id, or -1
   std::vector<float> padded_obstacles_;  // (rows + 2R) x (cols + 2R), 1 = blocked or off-grid
   int padded_cols_ = 0;
 
   // Scratch space, sized at reset, so that step does not allocate.
-  std::vector<int32_t> target_;     // target cell index per agent
-  std::vector<uint8_t> moving_;     // 1 while the agent still moves this step
-  std::vector<int32_t> claims_;     // per cell: number of movers targeting it
+  std::vector<int32_t> target_;  // target cell index per agent
+  std::vector<uint8_t> moving_;  // 1 while the agent still moves this step
+  std::vector<int32_t> claims_;  // per cell: number of movers targeting it
   std::vector<int32_t> bfs_queue_;
-  std::vector<uint8_t> bfs_seen_;     // (rows + 2) x (cols + 2): blocked, off-grid or visited
+  std::vector<uint8_t> bfs_seen_;      // (rows + 2) x (cols + 2): blocked, off-grid or visited
   std::vector<int32_t> ring_to_cell_;  // (rows + 2) x (cols + 2) index -> grid index
   std::vector<int> last_collected_, last_collisions_;
   std::vector<int32_t> last_actions_;

@@ -38,8 +38,7 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
   require(std::isfinite(c.reward_goal), src, "reward_goal", c.reward_goal, "a finite number");
   require(std::isfinite(c.reward_collision), src, "reward_collision", c.reward_collision,
           "a finite number");
-  require(c.max_map_attempts >= 1, src, "max_map_attempts", c.max_map_attempts,
-          "an integer >= 1");
+  require(c.max_map_attempts >= 1, src, "max_map_attempts", c.max_map_attempts, "an integer >= 1");
   if (!c.map_file.empty()) return;  // the generator parameters are unused
 
   const MazeParams& m = c.maze;
@@ -49,8 +48,8 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
   require(m.size_max <= 2000, src, "size_max", m.size_max, "at most 2000");
   require(m.density_min >= 0.0 && m.density_min <= 1.0, src, "density_min", m.density_min,
           "a number in [0, 1]");
-  require(m.density_max >= m.density_min && m.density_max <= 1.0, src, "density_max",
-          m.density_max, "a number in [density_min, 1]");
+  require(m.density_max >= m.density_min && m.density_max <= 1.0, src, "density_max", m.density_max,
+          "a number in [density_min, 1]");
   require(m.wall_components_min >= 1, src, "wall_components_min", m.wall_components_min,
           "an integer >= 1");
   require(m.wall_components_max >= m.wall_components_min, src, "wall_components_max",

@@ -42,7 +42,8 @@ ObsBatch obs_from_batch(const EpisodeBatch& b, const ObsFeatures& f) {
   if (f.extra_dim() > 0) {
     // last action at step t (time-major [T+1, B, n]): -1 at t = 0, actions[t-1] after.
     const torch::Tensor actions = b.actions.transpose(0, 1);  // [T, B, n]
-    const torch::Tensor last = torch::cat({torch::full_like(actions.narrow(0, 0, 1), -1), actions}, 0);
+    const torch::Tensor last =
+        torch::cat({torch::full_like(actions.narrow(0, 0, 1), -1), actions}, 0);
     obs.extra = extra_features(last, f).reshape({obs.local_map.size(0), -1});
   }
   return obs;
@@ -53,15 +54,16 @@ ObsBatch obs_from_pool(const PoolBuffers& p, const EnvSpec& s, const torch::Tens
   const int64_t rows = static_cast<int64_t>(p.local_goals_count.size());
   const int64_t F = s.fov, K = s.max_local_goals;
   auto blob = [&](const float* data, std::vector<int64_t> shape) {
-    return torch::from_blob(const_cast<float*>(data), shape, torch::kFloat32).to(device, false, true);
+    return torch::from_blob(const_cast<float*>(data), shape, torch::kFloat32)
+        .to(device, false, true);
   };
   ObsBatch obs;
   obs.local_map = blob(p.local_map.data(), {rows, 2, F, F});
   obs.local_goals = blob(p.local_goals.data(), {rows, K, 2});
   obs.goal_dist = blob(p.goal_dist.data(), {rows, s.goal_dist_size()});
-  obs.goal_count = torch::from_blob(const_cast<int32_t*>(p.local_goals_count.data()), {rows},
-                                    torch::kInt32)
-                       .to(device, torch::kInt64);
+  obs.goal_count =
+      torch::from_blob(const_cast<int32_t*>(p.local_goals_count.data()), {rows}, torch::kInt32)
+          .to(device, torch::kInt64);
   if (f.extra_dim() > 0) obs.extra = extra_features(last_actions.to(device), f).reshape({rows, -1});
   return obs;
 }
@@ -79,7 +81,8 @@ torch::Tensor select_state(const torch::Tensor& state, const EnvSpec& spec,
 
 int64_t selected_state_dim(const EnvSpec& spec, const std::vector<std::string>& parts) {
   int64_t d = 0;
-  for (const auto& p : parts) d += p == "geodesic" ? spec.state_geodesic_size() : spec.state_map_size();
+  for (const auto& p : parts)
+    d += p == "geodesic" ? spec.state_geodesic_size() : spec.state_map_size();
   return d;
 }
 

@@ -85,7 +85,8 @@ torch::Tensor QLearner::draw_subsets() {
 
 torch::Tensor QLearner::ensemble_target_max(const torch::Tensor& target_q,
                                             const torch::Tensor& subsets) {
-  const torch::Tensor keep = subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
+  const torch::Tensor keep =
+      subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
   const torch::Tensor masked =
       target_q.masked_fill(keep.logical_not(), std::numeric_limits<float>::infinity());
   return std::get<0>(std::get<0>(masked.min(0)).max(-1));  // [T, B, n]
@@ -97,9 +98,10 @@ torch::Tensor QLearner::ensemble_target_double(const torch::Tensor& target_q,
   const torch::Tensor best = online_q.mean(0).argmax(-1, /*keepdim=*/true);  // [T, B, n, 1]
   const torch::Tensor chosen =
       target_q.gather(-1, best.unsqueeze(0).expand({target_q.size(0), -1, -1, -1, -1}));
-  const torch::Tensor keep = subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
-  return std::get<0>(chosen.masked_fill(keep.logical_not(), std::numeric_limits<float>::infinity())
-                         .min(0))
+  const torch::Tensor keep =
+      subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
+  return std::get<0>(
+             chosen.masked_fill(keep.logical_not(), std::numeric_limits<float>::infinity()).min(0))
       .squeeze(-1);
 }
 
@@ -126,8 +128,8 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const torch::Tensor state = b.state.transpose(0, 1);  // [T+1, B, S]
   const torch::Tensor mixer_state = select_state(state, spec_, config_.state_parts);
   const int64_t S = mixer_state.defined() ? mixer_state.size(-1) : 0;
-  const torch::Tensor actions = b.actions.transpose(0, 1);          // [T, B, n]
-  const torch::Tensor reward = b.reward.t();                        // [T, B]
+  const torch::Tensor actions = b.actions.transpose(0, 1);  // [T, B, n]
+  const torch::Tensor reward = b.reward.t();                // [T, B]
   const torch::Tensor terminated = b.terminated.t();
   const torch::Tensor mask = b.filled.t();
 

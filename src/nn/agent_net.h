@@ -19,7 +19,7 @@ struct AgentNetOptions {
   int64_t max_local_goals = 16;
   int64_t extra_dim = 0;
   int64_t embed_dim = 64;
-  int64_t members = 1;     // N
+  int64_t members = 1;  // N
   int64_t hidden_dim = 64;
   int64_t n_actions = 5;
 };
@@ -47,7 +47,8 @@ TORCH_MODULE(AgentNet);
 // the known ones.
 using EmbedderFactory = std::function<std::shared_ptr<EmbedderImpl>(const EmbedderOptions&)>;
 std::vector<std::string> agent_kinds();
-std::shared_ptr<EmbedderImpl> make_embedder(const std::string& kind, const EmbedderOptions& options);
+std::shared_ptr<EmbedderImpl> make_embedder(const std::string& kind,
+                                            const EmbedderOptions& options);
 
 // A deep copy (the target network): same options, parameters and buffers copied, no storage
 // shared with `net`.

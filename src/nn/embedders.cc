@@ -16,8 +16,8 @@ LocalMapEncoderImpl::LocalMapEncoderImpl(const EmbedderOptions& o) {
   conv_ = register_module(
       "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(2, kConvChannels, 3).stride(2)));
   const int64_t side = conv_side(o.fov);
-  fc_ = register_module(
-      "fc", torch::nn::Linear(kConvChannels * side * side + o.extra_dim, o.embed_dim));
+  fc_ = register_module("fc",
+                        torch::nn::Linear(kConvChannels * side * side + o.extra_dim, o.embed_dim));
 }
 
 torch::Tensor LocalMapEncoderImpl::forward(const ObsBatch& obs) {
@@ -31,9 +31,11 @@ AttentionEmbedderImpl::AttentionEmbedderImpl(const EmbedderOptions& o) : options
   local_map_ = register_module("local_map", LocalMapEncoder(o));
   goal_token_ = register_module("goal_token", torch::nn::Linear(2, d));
   goal_dist_ = register_module("goal_dist", torch::nn::Linear(kGoalDistDim, d));
-  query_ = register_module("query", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
+  query_ =
+      register_module("query", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
   key_ = register_module("key", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
-  value_ = register_module("value", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
+  value_ =
+      register_module("value", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
   // Offset of FOV cell (y, x) from the agent, divided by R exactly as the env writes it.
   const int64_t F = o.fov, R = F / 2;
   torch::Tensor offsets = torch::empty({F * F, 2});
@@ -46,57 +48,76 @@ AttentionEmbedderImpl::AttentionEmbedderImpl(const EmbedderOptions& o) : options
   offsets_ = register_buffer("offsets", offsets);
 }
 
+void AttentionEmbedderImpl::goal_token_index(const ObsBatch& obs, torch::Tensor& index,
+                                             torch::Tensor& valid) const {
+  const int64_t F = options_.fov, R = F / 2;
+  const int64_t L = obs.rows() > 0 ? obs.goal_count.max().item<int64_t>() : 0;
+  const torch::Tensor goals = obs.local_goals.narrow(1, 0, L);
+  const torch::Tensor cell = torch::round(goals * static_cast<double>(R)).to(torch::kLong) + R;
+  valid = torch::arange(L, obs.goal_count.options()).unsqueeze(0) < obs.goal_count.unsqueeze(1);
+  index = torch::where(valid, cell.select(2, 0) * F + cell.select(2, 1),
+                       torch::zeros_like(valid, torch::kLong));
+}
+
 torch::Tensor AttentionEmbedderImpl::goal_token_mask(const ObsBatch& obs) const {
-  const int64_t M = obs.rows(), K = options_.max_local_goals, F = options_.fov, R = F / 2;
-  // FOV index of each goal row; rows past the count point at a spare column F*F.
-  const torch::Tensor cell = torch::round(obs.local_goals * static_cast<double>(R)).to(torch::kLong) + R;
-  torch::Tensor index = cell.select(2, 0) * F + cell.select(2, 1);  // [M, K]
-  const torch::Tensor valid =
-      torch::arange(K, obs.goal_count.options()).unsqueeze(0) < obs.goal_count.unsqueeze(1);
-  index = torch::where(valid, index, torch::full_like(index, F * F));
-  torch::Tensor mask = torch::zeros({M, F * F + 1}, obs.local_map.options().dtype(torch::kBool));
-  mask.scatter_(1, index, true);
-  return mask.narrow(1, 0, F * F);
+  torch::Tensor index, valid;
+  goal_token_index(obs, index, valid);
+  const int64_t T = options_.fov * options_.fov;
+  // Padding rows point at cell 0 with weight 0, so counting (not setting) keeps them out.
+  return torch::zeros({obs.rows(), T}, index.options())
+      .scatter_add_(1, index, valid.to(torch::kLong))
+      .gt(0);
 }
 
 Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
   const int64_t M = obs.rows(), d = options_.embed_dim, N = options_.members;
   const int64_t T = options_.fov * options_.fov;
   const double scale = 1.0 / std::sqrt(static_cast<double>(d));
-  const torch::Tensor e_lm = local_map_->forward(obs);                       // [M, d]
+  const torch::Tensor e_lm = local_map_->forward(obs);                         // [M, d]
   const torch::Tensor e_gd = torch::relu(goal_dist_->forward(obs.goal_dist));  // [M, d]
   // A goal token's embedding depends only on its offset, one of the T FOV cells: embed and
-  // project the T possible tokens once per call, score every row against all of them, and mask
-  // out the cells without a shown goal — exactly the attention over the row's own tokens.
-  // Query-key products are reassociated so that the per-row work is plain large GEMMs:
+  // project the T possible tokens once per call and read each row's tokens from that table —
+  // exactly the attention over the row's own tokens, padded to the batch's largest count.
+  // Query-key products are reassociated so that the per-row work is one large GEMM:
   //   score^h[m, t] = (Wq^h e_lm[m]) . (Wk^h e_tok[t]) = e_lm[m] . G^h[:, t],
   //   G^h = (Wq^h)^T (Wk^h e_tok^T)  ([d, T], computed once per call);
   //   score^h_gd[m] = (e_lm[m] (Wq^h)^T Wk^h) . e_gd[m].
-  const torch::Tensor wq = query_->weight.view({N, d, d});                    // [N, out, in]
+  const torch::Tensor wq = query_->weight.view({N, d, d});  // [N, out, in]
   const torch::Tensor wk = key_->weight.view({N, d, d});
-  const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));    // [T, d]
-  const torch::Tensor k_tok = torch::matmul(wk, e_tok.t());                    // [N, d, T]
-  const torch::Tensor G = torch::bmm(wq.transpose(1, 2), k_tok);               // [N, d, T]
-  const torch::Tensor scores_tok =
-      torch::mm(e_lm, G.permute({1, 0, 2}).reshape({d, N * T})).view({M, N, T});
-  const torch::Tensor qk = torch::bmm(wq.transpose(1, 2), wk);                 // [N, d, d]
+  const torch::Tensor qk = torch::bmm(wq.transpose(1, 2), wk);  // [N, d, d]
   const torch::Tensor score_gd =
       (torch::mm(e_lm, qk.permute({1, 0, 2}).reshape({d, N * d})).view({M, N, d}) *
        e_gd.unsqueeze(1))
-          .sum(-1, /*keepdim=*/true);                                          // [M, N, 1]
-  const torch::Tensor mask = goal_token_mask(obs).unsqueeze(1);                // [M, 1, T]
-  const torch::Tensor logits =
-      torch::cat({scores_tok.masked_fill(mask.logical_not(),
-                                         -std::numeric_limits<float>::infinity()),
-                  score_gd},
-                 -1) *
-      scale;
-  // split, not narrow: its backward is one cat instead of zero-filled full-size copies.
-  const auto attn = torch::softmax(logits, -1).split_with_sizes({T, 1}, -1);  // [M, N, T], [M, N, 1]
-  const torch::Tensor v_tok = value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
+          .sum(-1, /*keepdim=*/true) *
+      scale;  // [M, N, 1]
   const torch::Tensor v_gd = value_->forward(e_gd).view({M, N, d});
+  torch::Tensor index, valid;
+  goal_token_index(obs, index, valid);
+  const int64_t L = index.size(1);
+  if (L == 0) {  // no local goal anywhere in the batch: e_gd is every row's only token
+    return Embedding{e_lm, v_gd.permute({1, 0, 2})};
+  }
+  const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));  // [T, d]
+  const torch::Tensor k_tok = torch::matmul(wk, e_tok.t());                 // [N, d, T]
+  const torch::Tensor G = torch::bmm(wq.transpose(1, 2), k_tok);            // [N, d, T]
+  const torch::Tensor scores_all =
+      torch::mm(e_lm, G.permute({1, 0, 2}).reshape({d, N * T})).view({M, N, T});
+  const torch::Tensor token = index.unsqueeze(1).expand({M, N, L});
+  const torch::Tensor scores_tok =
+      scores_all.gather(2, token).masked_fill(valid.unsqueeze(1).logical_not(),
+                                              -std::numeric_limits<float>::infinity()) *
+      scale;  // [M, N, L]
+  // split, not narrow: its backward is one cat instead of zero-filled full-size copies.
+  const auto attn = torch::softmax(torch::cat({scores_tok, score_gd}, -1), -1)
+                        .split_with_sizes({L, 1}, -1);  // [M, N, L], [M, N, 1]
+  // The weights back on the T cells (padding carries weight 0, so adding it is harmless),
+  // then one batched GEMM with the table's values.
+  const torch::Tensor attn_cells =
+      torch::zeros({M, N, T}, attn[0].options()).scatter_add(2, token, attn[0]);
+  const torch::Tensor v_tok =
+      value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
   const torch::Tensor e_goal =
-      torch::bmm(attn[0].permute({1, 0, 2}), v_tok) + (attn[1] * v_gd).permute({1, 0, 2});
+      torch::bmm(attn_cells.permute({1, 0, 2}), v_tok) + (attn[1] * v_gd).permute({1, 0, 2});
   return Embedding{e_lm, e_goal};  // e_goal: [N, M, d]
 }
 

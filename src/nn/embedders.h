@@ -22,9 +22,9 @@ struct Embedding {
 struct EmbedderOptions {
   int64_t fov = 11;
   int64_t max_local_goals = 16;
-  int64_t extra_dim = 0;    // one-hot id / last action width
-  int64_t embed_dim = 64;   // d
-  int64_t members = 1;      // N (= attention heads)
+  int64_t extra_dim = 0;   // one-hot id / last action width
+  int64_t embed_dim = 64;  // d
+  int64_t members = 1;     // N (= attention heads)
 };
 
 class EmbedderImpl : public torch::nn::Module {
@@ -54,6 +54,9 @@ class AttentionEmbedderImpl : public EmbedderImpl {
   int64_t shared_dim() const override { return options_.embed_dim; }
   int64_t member_dim() const override { return options_.embed_dim; }
 
+  // FOV cell index (y * fov + x) of each local-goal row, [M, L] int64 with L = the batch's
+  // largest goal count; rows past a row's count hold 0 and are false in `valid` [M, L].
+  void goal_token_index(const ObsBatch& obs, torch::Tensor& index, torch::Tensor& valid) const;
   // [M, fov*fov] true where the row has a (shown) local goal at that offset of the FOV.
   torch::Tensor goal_token_mask(const ObsBatch& obs) const;
 

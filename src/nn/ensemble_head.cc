@@ -18,10 +18,23 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// Saved per step for backward: h_{t-1}, r, z, n and the hidden part of the n gate.
+// Saved for backward, per step: h_{t-1}, r, z, n and the hidden part of the n gate.
 struct GruStepStore {
   torch::Tensor h_prev, r, z, n, ghn;  // each [N, steps, R, H]
 };
+
+// Raw float pointers into member m, step t of a [N, steps, R, width] tensor.
+float* block(const torch::Tensor& x, int64_t m, int64_t t) {
+  const int64_t steps = x.size(1), R = x.size(2), width = x.size(3);
+  return x.data_ptr<float>() + ((m * steps + t) * R) * width;
+}
+
+// The CPU path fuses the element-wise work of a step into plain loops over raw memory (the
+// compiler vectorises them); only the GEMMs and the transcendental functions go through ATen.
+// Other devices and dtypes use the same equations as ATen ops.
+bool fused_cpu(const torch::Tensor& x) {
+  return x.device().is_cpu() && x.scalar_type() == torch::kFloat32;
+}
 
 // Forward recurrence without autograd; fills `store` when given. Returns [N, steps, R, H].
 torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
@@ -29,29 +42,73 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
                                GruStepStore* store) {
   torch::NoGradGuard no_grad;
   const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
-  const torch::Tensor gx = gates_x.view({N, steps, R, 3 * H});
+  const torch::Tensor gx = gates_x.contiguous().view({N, steps, R, 3 * H});
   torch::Tensor all_h = torch::empty({N, steps, R, H}, h.options());
-  if (store) {
-    for (torch::Tensor* t : {&store->h_prev, &store->r, &store->z, &store->n, &store->ghn})
-      *t = torch::empty({N, steps, R, H}, h.options());
-  }
+  GruStepStore local;
+  GruStepStore& st = store ? *store : local;
+  const int64_t kept = store ? steps : 1;  // without a store, one step of scratch space
+  for (torch::Tensor* t : {&st.h_prev, &st.r, &st.z, &st.n, &st.ghn})
+    *t = torch::empty({N, kept, R, H}, h.options());
+  h = h.contiguous();
   for (int64_t t = 0; t < steps; ++t) {
-    const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh);
-    const torch::Tensor xt = gx.select(1, t);
-    const torch::Tensor r = torch::sigmoid(xt.narrow(2, 0, H) + gh.narrow(2, 0, H));
-    const torch::Tensor z = torch::sigmoid(xt.narrow(2, H, H) + gh.narrow(2, H, H));
-    const torch::Tensor ghn = gh.narrow(2, 2 * H, H);
-    const torch::Tensor n = torch::tanh(xt.narrow(2, 2 * H, H) + r * ghn);
-    if (store) {
-      store->h_prev.select(1, t).copy_(h);
-      store->r.select(1, t).copy_(r);
-      store->z.select(1, t).copy_(z);
-      store->n.select(1, t).copy_(n);
-      store->ghn.select(1, t).copy_(ghn);
+    const int64_t k = store ? t : 0;
+    const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh).contiguous();  // [N, R, 3H]
+    if (!fused_cpu(h)) {
+      const torch::Tensor xt = gx.select(1, t);
+      const torch::Tensor r = torch::sigmoid(xt.narrow(2, 0, H) + gh.narrow(2, 0, H));
+      const torch::Tensor z = torch::sigmoid(xt.narrow(2, H, H) + gh.narrow(2, H, H));
+      const torch::Tensor ghn = gh.narrow(2, 2 * H, H);
+      const torch::Tensor n = torch::tanh(xt.narrow(2, 2 * H, H) + r * ghn);
+      st.h_prev.select(1, k).copy_(h);
+      st.r.select(1, k).copy_(r);
+      st.z.select(1, k).copy_(z);
+      st.n.select(1, k).copy_(n);
+      st.ghn.select(1, k).copy_(ghn);
+      h = n + z * (h - n);
+      all_h.select(1, t).copy_(h);
+      continue;
     }
-    h = n + z * (h - n);
-    all_h.select(1, t).copy_(h);
+    for (int64_t m = 0; m < N; ++m) {  // pre-activations of r and z
+      const float* x = block(gx, m, t);
+      const float* g = gh.data_ptr<float>() + m * R * 3 * H;
+      float* r = block(st.r, m, k);
+      float* z = block(st.z, m, k);
+      for (int64_t row = 0; row < R; ++row)
+        for (int64_t j = 0; j < H; ++j) {
+          r[row * H + j] = x[row * 3 * H + j] + g[row * 3 * H + j];
+          z[row * H + j] = x[row * 3 * H + H + j] + g[row * 3 * H + H + j];
+        }
+    }
+    st.r.select(1, k).sigmoid_();
+    st.z.select(1, k).sigmoid_();
+    for (int64_t m = 0; m < N; ++m) {  // pre-activation of n
+      const float* x = block(gx, m, t);
+      const float* g = gh.data_ptr<float>() + m * R * 3 * H;
+      const float* r = block(st.r, m, k);
+      float* n = block(st.n, m, k);
+      float* ghn = block(st.ghn, m, k);
+      for (int64_t row = 0; row < R; ++row)
+        for (int64_t j = 0; j < H; ++j) {
+          const float gn = g[row * 3 * H + 2 * H + j];
+          ghn[row * H + j] = gn;
+          n[row * H + j] = x[row * 3 * H + 2 * H + j] + r[row * H + j] * gn;
+        }
+    }
+    st.n.select(1, k).tanh_();
+    for (int64_t m = 0; m < N; ++m) {  // h = n + z (h_prev - n)
+      const float* z = block(st.z, m, k);
+      const float* n = block(st.n, m, k);
+      float* hp = block(st.h_prev, m, k);
+      float* out = block(all_h, m, t);
+      const float* hm = h.data_ptr<float>() + m * R * H;
+      for (int64_t i = 0; i < R * H; ++i) {
+        hp[i] = hm[i];
+        out[i] = n[i] + z[i] * (hm[i] - n[i]);
+      }
+    }
+    h = all_h.select(1, t).contiguous();
   }
+  h = h.clone();  // own storage: the last state must not alias the returned sequence
   return all_h;
 }
 
@@ -70,30 +127,63 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
 
   static variable_list backward(AutogradContext* ctx, variable_list grads) {
     const auto saved = ctx->get_saved_variables();
-    const torch::Tensor &w_hh = saved[0], &h_prev = saved[1], &r_all = saved[2],
-                        &z_all = saved[3], &n_all = saved[4], &ghn_all = saved[5];
+    const torch::Tensor &w_hh = saved[0], &h_prev = saved[1], &r_all = saved[2], &z_all = saved[3],
+                        &n_all = saved[4], &ghn_all = saved[5];
     const int64_t steps = ctx->saved_data["steps"].toInt();
     const int64_t N = h_prev.size(0), R = h_prev.size(2), H = h_prev.size(3);
-    const torch::Tensor d_all = grads[0].defined() ? grads[0].view({N, steps, R, H}) : torch::Tensor();
-    torch::Tensor dh = grads[1].defined() ? grads[1].clone() : torch::zeros({N, R, H}, h_prev.options());
+    const torch::Tensor d_all =
+        grads[0].defined() ? grads[0].contiguous().view({N, steps, R, H}) : torch::Tensor();
+    torch::Tensor dh = grads[1].defined() ? grads[1].contiguous().clone()
+                                          : torch::zeros({N, R, H}, h_prev.options());
     torch::Tensor d_gx = torch::empty({N, steps, R, 3 * H}, h_prev.options());
     torch::Tensor d_gh = torch::empty({N, steps, R, 3 * H}, h_prev.options());
+    torch::Tensor dh_direct = torch::empty({N, R, H}, h_prev.options());
     const torch::Tensor w_hh_t = w_hh.transpose(1, 2);
+    const bool fused = fused_cpu(dh);
     for (int64_t t = steps - 1; t >= 0; --t) {
-      if (d_all.defined()) dh = dh + d_all.select(1, t);
-      const torch::Tensor r = r_all.select(1, t), z = z_all.select(1, t), n = n_all.select(1, t);
-      // h = n + z (h_prev - n)
-      const torch::Tensor dn = dh * (1 - z) * (1 - n * n);               // through tanh
-      const torch::Tensor dz = dh * (h_prev.select(1, t) - n) * z * (1 - z);
-      const torch::Tensor dr = dn * ghn_all.select(1, t) * r * (1 - r);
       torch::Tensor gx_t = d_gx.select(1, t), gh_t = d_gh.select(1, t);
-      gx_t.narrow(2, 0, H).copy_(dr);
-      gx_t.narrow(2, H, H).copy_(dz);
-      gx_t.narrow(2, 2 * H, H).copy_(dn);
-      gh_t.narrow(2, 0, H).copy_(dr);
-      gh_t.narrow(2, H, H).copy_(dz);
-      gh_t.narrow(2, 2 * H, H).copy_(dn * r);
-      dh = dh * z + torch::bmm(gh_t, w_hh_t);
+      if (!fused) {
+        if (d_all.defined()) dh = dh + d_all.select(1, t);
+        const torch::Tensor r = r_all.select(1, t), z = z_all.select(1, t), n = n_all.select(1, t);
+        const torch::Tensor dn = dh * (1 - z) * (1 - n * n);
+        const torch::Tensor dz = dh * (h_prev.select(1, t) - n) * z * (1 - z);
+        const torch::Tensor dr = dn * ghn_all.select(1, t) * r * (1 - r);
+        gx_t.narrow(2, 0, H).copy_(dr);
+        gx_t.narrow(2, H, H).copy_(dz);
+        gx_t.narrow(2, 2 * H, H).copy_(dn);
+        gh_t.narrow(2, 0, H).copy_(dr);
+        gh_t.narrow(2, H, H).copy_(dz);
+        gh_t.narrow(2, 2 * H, H).copy_(dn * r);
+        dh = torch::baddbmm(dh * z, gh_t, w_hh_t);
+        continue;
+      }
+      for (int64_t m = 0; m < N; ++m) {
+        const float *r = block(r_all, m, t), *z = block(z_all, m, t), *n = block(n_all, m, t);
+        const float *ghn = block(ghn_all, m, t), *hp = block(h_prev, m, t);
+        const float* up = d_all.defined() ? block(d_all, m, t) : nullptr;
+        float* dhm = dh.data_ptr<float>() + m * R * H;
+        float* direct = dh_direct.data_ptr<float>() + m * R * H;
+        float* gx = block(d_gx, m, t);
+        float* gh = block(d_gh, m, t);
+        for (int64_t row = 0; row < R; ++row)
+          for (int64_t j = 0; j < H; ++j) {
+            const int64_t i = row * H + j;
+            const float d = dhm[i] + (up ? up[i] : 0.0f);  // h = n + z (h_prev - n)
+            const float dn = d * (1.0f - z[i]) * (1.0f - n[i] * n[i]);
+            const float dz = d * (hp[i] - n[i]) * z[i] * (1.0f - z[i]);
+            const float dr = dn * ghn[i] * r[i] * (1.0f - r[i]);
+            float* gxr = gx + row * 3 * H;
+            float* ghr = gh + row * 3 * H;
+            gxr[j] = dr;
+            gxr[H + j] = dz;
+            gxr[2 * H + j] = dn;
+            ghr[j] = dr;
+            ghr[H + j] = dz;
+            ghr[2 * H + j] = dn * r[i];
+            direct[i] = d * z[i];
+          }
+      }
+      dh = torch::baddbmm(dh_direct, gh_t, w_hh_t);  // contiguous, fresh
     }
     const torch::Tensor d_gh_rows = d_gh.view({N, steps * R, 3 * H});
     const torch::Tensor d_w_hh =
@@ -105,11 +195,11 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
 
 }  // namespace
 
-torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h, const torch::Tensor& w_hh,
-                           const torch::Tensor& b_hh, int64_t steps) {
-  const bool needs_grad = torch::GradMode::is_enabled() &&
-                          (gates_x.requires_grad() || h.requires_grad() || w_hh.requires_grad() ||
-                           b_hh.requires_grad());
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h,
+                           const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps) {
+  const bool needs_grad =
+      torch::GradMode::is_enabled() && (gates_x.requires_grad() || h.requires_grad() ||
+                                        w_hh.requires_grad() || b_hh.requires_grad());
   if (!needs_grad) {
     const torch::Tensor all_h = gru_forward_loop(gates_x, h, w_hh, b_hh, steps, nullptr);
     return all_h.view({h.size(0), -1, h.size(2)});
@@ -139,8 +229,7 @@ torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, torch::Tensor&
 }
 
 EnsembleHeadImpl::EnsembleHeadImpl(const EnsembleHeadOptions& o) : options_(o) {
-  TORCH_CHECK(o.members >= 1 && o.hidden_dim >= 1 && o.n_actions >= 1,
-              "EnsembleHead: bad options");
+  TORCH_CHECK(o.members >= 1 && o.hidden_dim >= 1 && o.n_actions >= 1, "EnsembleHead: bad options");
   TORCH_CHECK(o.shared_dim + o.member_dim > 0, "EnsembleHead: no input");
   const int64_t N = o.members, H = o.hidden_dim, fan_in = o.shared_dim + o.member_dim;
   if (o.shared_dim > 0)
@@ -177,11 +266,11 @@ torch::Tensor EnsembleHeadImpl::forward(const torch::Tensor& shared, const torch
   if (shared.defined())
     x = x + torch::mm(shared, w_in_shared_).view({rows, N, H}).permute({1, 0, 2});
   if (member.defined()) x = x + torch::bmm(member, w_in_member_);
-  x = torch::relu(x);                                          // [N, rows, H]
+  x = torch::relu(x);                                             // [N, rows, H]
   const torch::Tensor gates_x = torch::baddbmm(b_ih_, x, w_ih_);  // [N, rows, 3H]
 
   const torch::Tensor all_h = gru_sequence(gates_x, h, w_hh_, b_hh_, steps);  // [N, rows, H]
-  return torch::baddbmm(b_out_, all_h, w_out_);  // [N, rows, A]
+  return torch::baddbmm(b_out_, all_h, w_out_);                               // [N, rows, A]
 }
 
 }  // namespace areq

@@ -26,8 +26,8 @@ struct EnsembleHeadOptions {
 // per-step work in backward is one batched GEMM (the hidden-state gradient), and the gradient of
 // w_hh is one GEMM over all steps at the end, instead of two small GEMMs and ~20 autograd nodes
 // per step.
-torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h, const torch::Tensor& w_hh,
-                           const torch::Tensor& b_hh, int64_t steps);
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h,
+                           const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps);
 // The same recurrence written with plain autograd ops (reference for tests and benchmarks).
 torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, torch::Tensor& h,
                                     const torch::Tensor& w_hh, const torch::Tensor& b_hh,

@@ -23,14 +23,14 @@ torch::Tensor QmixMixerImpl::forward(const MixerInput& in) {
   const auto parts = state_in_->forward(in.state).split_with_sizes({He, He, E, E}, 1);
   const torch::Tensor w1 = torch::abs(w1_->forward(torch::relu(parts[0]))).view({rows, n, E});
   const torch::Tensor wf = torch::abs(w_final_->forward(torch::relu(parts[1]))).view({rows, E, 1});
-  const torch::Tensor b1 = parts[2].unsqueeze(1);                            // [rows, 1, E]
-  const torch::Tensor v = v_out_->forward(torch::relu(parts[3]));           // [rows, 1]
+  const torch::Tensor b1 = parts[2].unsqueeze(1);                  // [rows, 1, E]
+  const torch::Tensor v = v_out_->forward(torch::relu(parts[3]));  // [rows, 1]
   // Per row, tiny products (n x E): broadcasts and sums, not a batched GEMM of `rows` 4x32
   // matrices (LibTorch runs those one by one).
-  const torch::Tensor q = in.q.permute({1, 0, 2}).unsqueeze(-1);             // [rows, K, n, 1]
+  const torch::Tensor q = in.q.permute({1, 0, 2}).unsqueeze(-1);               // [rows, K, n, 1]
   const torch::Tensor hidden = torch::elu((q * w1.unsqueeze(1)).sum(2) + b1);  // [rows, K, E]
-  const torch::Tensor y = (hidden * wf.view({rows, 1, E})).sum(-1) + v;      // [rows, K]
-  return y.t();                                                              // [K, rows]
+  const torch::Tensor y = (hidden * wf.view({rows, 1, E})).sum(-1) + v;        // [rows, K]
+  return y.t();                                                                // [K, rows]
 }
 
 QplexMixerImpl::QplexMixerImpl(const MixerOptions& o) : options_(o) {
@@ -58,8 +58,8 @@ torch::Tensor QplexMixerImpl::forward(const MixerInput& in) {
   const int64_t He = options_.hypernet_embed;
   const auto parts = state_in_->forward(in.state).split_with_sizes({He, He}, 1);
   const torch::Tensor w = torch::abs(w_out_->forward(torch::relu(parts[0]))) + 1e-10;  // [rows, n]
-  const torch::Tensor v = v_out_->forward(torch::relu(parts[1]));                       // [rows, n]
-  const torch::Tensor q = w * in.q + v;                                                 // [K, rows, n]
+  const torch::Tensor v = v_out_->forward(torch::relu(parts[1]));                      // [rows, n]
+  const torch::Tensor q = w * in.q + v;  // [K, rows, n]
   torch::Tensor q_tot = q.sum(-1);
   if (in.q_max.defined()) {
     const torch::Tensor q_max = w * in.q_max + v;

@@ -13,14 +13,31 @@ namespace areq {
 namespace fs = std::filesystem;
 
 const std::vector<std::string>& MetricsLog::default_columns() {
-  static const std::vector<std::string> columns = {
-      "t_env", "episodes", "updates", "epsilon",
-      "test_goals_found_mean", "test_success_rate", "test_return_mean", "test_ep_length_mean",
-      "test_collisions_mean",
-      "goals_found_mean", "success_rate", "return_mean", "ep_length_mean", "collisions_mean",
-      "loss", "td_error_abs", "q_taken_mean", "target_mean", "grad_norm",
-      "steps_per_s", "updates_per_s", "wall_time_s", "time_collect_s", "time_update_s",
-      "time_eval_s"};
+  static const std::vector<std::string> columns = {"t_env",
+                                                   "episodes",
+                                                   "updates",
+                                                   "epsilon",
+                                                   "test_goals_found_mean",
+                                                   "test_success_rate",
+                                                   "test_return_mean",
+                                                   "test_ep_length_mean",
+                                                   "test_collisions_mean",
+                                                   "goals_found_mean",
+                                                   "success_rate",
+                                                   "return_mean",
+                                                   "ep_length_mean",
+                                                   "collisions_mean",
+                                                   "loss",
+                                                   "td_error_abs",
+                                                   "q_taken_mean",
+                                                   "target_mean",
+                                                   "grad_norm",
+                                                   "steps_per_s",
+                                                   "updates_per_s",
+                                                   "wall_time_s",
+                                                   "time_collect_s",
+                                                   "time_update_s",
+                                                   "time_eval_s"};
   return columns;
 }
 
@@ -56,8 +73,7 @@ void truncate_file(const fs::path& path, int64_t limit, bool csv) {
 }
 }  // namespace
 
-MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns,
-                       int64_t keep_until)
+MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns, int64_t keep_until)
     : columns_(std::move(columns)) {
   const fs::path csv_path = fs::path(dir) / "metrics.csv";
   const fs::path jsonl_path = fs::path(dir) / "metrics.jsonl";

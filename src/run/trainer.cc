@@ -104,8 +104,7 @@ std::string latest_checkpoint(const std::string& run_dir) {
   return best_path;
 }
 
-Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume,
-                 TrainerOptions options)
+Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, TrainerOptions options)
     : config_(config),
       run_dir_(std::move(run_dir)),
       options_(options),
@@ -184,8 +183,8 @@ RoundSummary Trainer::run() {
   if (options_.progress) {
     std::cerr << "areq train: " << config_.name << " on " << config_.env.name << ", seed "
               << config_.seed << ", " << threads << (resumed ? ", resumed at t_env " : "")
-              << (resumed ? std::to_string(t_env_) : std::string()) << "\n  run folder: "
-              << run_dir_ << "\n";
+              << (resumed ? std::to_string(t_env_) : std::string())
+              << "\n  run folder: " << run_dir_ << "\n";
   }
   const auto start = Clock::now();
   std::vector<EpisodeStats> train_episodes;
@@ -244,14 +243,15 @@ RoundSummary Trainer::run() {
     const double ups = double(learner_.updates() - updates_at_log) / dt;
     const double eta = sps > 0 ? double(config_.t_max - t_env_) / sps : -1;
     char line[256];
-    std::snprintf(line, sizeof(line),
-                  "t_env %lld/%lld | %.0f env steps/s | %.2f updates/s | ETA %s | eps %.3f | "
-                  "test success %s",
-                  static_cast<long long>(t_env_), static_cast<long long>(config_.t_max), sps, ups,
-                  format_duration(eta).c_str(),
-                  epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
-                             config_.epsilon_anneal_time),
-                  last_test_success < 0 ? "-" : std::to_string(last_test_success).substr(0, 5).c_str());
+    std::snprintf(
+        line, sizeof(line),
+        "t_env %lld/%lld | %.0f env steps/s | %.2f updates/s | ETA %s | eps %.3f | "
+        "test success %s",
+        static_cast<long long>(t_env_), static_cast<long long>(config_.t_max), sps, ups,
+        format_duration(eta).c_str(),
+        epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
+                   config_.epsilon_anneal_time),
+        last_test_success < 0 ? "-" : std::to_string(last_test_success).substr(0, 5).c_str());
     std::cerr << line << std::endl;
   };
 
@@ -263,7 +263,8 @@ RoundSummary Trainer::run() {
     const double eps = epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
                                   config_.epsilon_anneal_time);
     auto t0 = Clock::now();
-    const std::vector<EpisodeStats> round = runner_.run_round(learner_, eps, rng_, &buffer_, nullptr);
+    const std::vector<EpisodeStats> round =
+        runner_.run_round(learner_, eps, rng_, &buffer_, nullptr);
     time_collect_ += seconds_since(t0);
     ++rounds_;
     for (const auto& e : round) {
@@ -305,7 +306,8 @@ RoundSummary Trainer::run() {
   std::vector<EpisodeRecord> records;
   evaluate(learner_, config_, config_.test_nepisode, &records);
   fs::create_directories(fs::path(run_dir_) / "replays");
-  JsonlWriter writer((fs::path(run_dir_) / "replays" / ("test_" + std::to_string(t_env_) + ".jsonl")).string());
+  JsonlWriter writer(
+      (fs::path(run_dir_) / "replays" / ("test_" + std::to_string(t_env_) + ".jsonl")).string());
   for (const auto& r : records) writer.write_line(to_json_line(r));
   writer.close();
   return last_test;

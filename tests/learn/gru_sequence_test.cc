@@ -41,6 +41,24 @@ TEST(GruSequence, CustomBackwardMatchesAutograd) {
   EXPECT_TRUE(torch::allclose(a.b, e.b, 1e-10, 1e-10)) << (a.b - e.b).abs().max();
 }
 
+// float32 on the CPU takes the fused element-loop path; it must agree with autograd too.
+TEST(GruSequence, FusedFloat32BackwardMatchesAutograd) {
+  torch::manual_seed(5);
+  const int64_t N = 4, R = 6, H = 8, steps = 9;
+  const torch::Tensor gx = torch::randn({N, steps * R, 3 * H});
+  const torch::Tensor h0 = torch::randn({N, R, H});
+  const torch::Tensor w = torch::randn({N, H, 3 * H}) * 0.5;
+  const torch::Tensor b = torch::randn({N, 1, 3 * H});
+  const torch::Tensor upstream = torch::randn({N, steps * R, H});
+  const Grads a = run(true, gx, h0, w, b, upstream, steps);
+  const Grads e = run(false, gx, h0, w, b, upstream, steps);
+  EXPECT_TRUE(torch::allclose(a.out, e.out, 1e-5, 1e-5)) << (a.out - e.out).abs().max();
+  EXPECT_TRUE(torch::allclose(a.gx, e.gx, 1e-4, 1e-5)) << (a.gx - e.gx).abs().max();
+  EXPECT_TRUE(torch::allclose(a.h0, e.h0, 1e-4, 1e-5)) << (a.h0 - e.h0).abs().max();
+  EXPECT_TRUE(torch::allclose(a.w, e.w, 1e-4, 1e-4)) << (a.w - e.w).abs().max();
+  EXPECT_TRUE(torch::allclose(a.b, e.b, 1e-4, 1e-4)) << (a.b - e.b).abs().max();
+}
+
 TEST(GruSequence, WithoutGradientsItIsTheSameRecurrence) {
   torch::manual_seed(4);
   const int64_t N = 2, R = 3, H = 5, steps = 4;

@@ -25,6 +25,17 @@ struct TrainOptions {
   bool quiet = false;
 };
 
+// Trains to t_max and prints the final test metrics as one JSON line.
+int train_and_report(Trainer& trainer) {
+  const RoundSummary s = trainer.run();
+  std::cout << nlohmann::json({{"run", trainer.run_dir()},
+                               {"test_success_rate", s.success_rate},
+                               {"test_goals_found_mean", s.goals_found_mean}})
+                   .dump()
+            << "\n";
+  return 0;
+}
+
 int run_train(const TrainOptions& opt) {
   if (!opt.resume.empty()) {
     if (!opt.overrides.empty() || !opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
@@ -33,13 +44,7 @@ int run_train(const TrainOptions& opt) {
           "--scenario, --seed and --out");
     const RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
     Trainer trainer(config, opt.resume, /*resume=*/true, TrainerOptions{!opt.quiet});
-    const RoundSummary s = trainer.run();
-    std::cout << nlohmann::json({{"run", trainer.run_dir()},
-                                 {"test_success_rate", s.success_rate},
-                                 {"test_goals_found_mean", s.goals_found_mean}})
-                     .dump()
-              << "\n";
-    return 0;
+    return train_and_report(trainer);
   }
   ConfigRequest request;
   request.preset = opt.config;
@@ -52,13 +57,7 @@ int run_train(const TrainOptions& opt) {
     throw ConfigError("--out " + run_dir + " already holds a run; use --resume " + run_dir +
                       " to continue it, or another folder");
   Trainer trainer(config, run_dir, /*resume=*/false, TrainerOptions{!opt.quiet});
-  const RoundSummary s = trainer.run();
-  std::cout << nlohmann::json({{"run", trainer.run_dir()},
-                               {"test_success_rate", s.success_rate},
-                               {"test_goals_found_mean", s.goals_found_mean}})
-                   .dump()
-            << "\n";
-  return 0;
+  return train_and_report(trainer);
 }
 
 struct EvalOptions {

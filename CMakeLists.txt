@@ -11,7 +11,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(AREQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
-option(AREQ_ENV_ONLY "Build only the environment library, its tests and the env CLI (no LibTorch)" OFF)
+option(AREQ_ENV_ONLY "Build only the environment and config libraries and their tests (no LibTorch, no CLI)" OFF)
 option(AREQ_BUILD_TESTS "Build the tests" ON)
 
 find_package(Threads REQUIRED)

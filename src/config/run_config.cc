@@ -244,7 +244,10 @@ RunConfig load_run_config(const ConfigRequest& request) {
   config.env = load_scenario_file(scenario_path);
   for (const auto& [map, src] : env_layers) apply_env_map(config.env, map, src);
   for (const std::string& o : env_sets) apply_scenario_override(config.env, o);
-  validate_scenario(config.env, scenario_path);
+  bool env_changed = !env_sets.empty();
+  for (const auto& layer : env_layers) env_changed |= layer.first.IsMap() && layer.first.size() > 0;
+  validate_scenario(config.env,
+                    scenario_path + (env_changed ? " (with env: / --set env.* overrides)" : ""));
   validate_run_config(config, request.preset.empty() ? default_path : request.preset);
   return config;
 }

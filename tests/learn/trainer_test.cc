@@ -131,10 +131,8 @@ TEST_P(PresetSmoke, LoadsAndTrainsAFewHundredSteps) {
   fs::remove_all(dir);
 }
 
-INSTANTIATE_TEST_SUITE_P(AllPresets, PresetSmoke,
-                         ::testing::Values("areq", "areq_wo_atten", "areq_wo_sgeo", "areq_wo_re",
-                                           "areq_wo_re_utd1", "areq_vdn", "qplex", "qmix_rnn",
-                                           "vdn_rnn"),
+// Every preset in configs/ (run_config_test checks that the nine documented ones are there).
+INSTANTIATE_TEST_SUITE_P(AllPresets, PresetSmoke, ::testing::ValuesIn(known_presets()),
                          [](const ::testing::TestParamInfo<std::string>& info) {
                            return info.param;
                          });

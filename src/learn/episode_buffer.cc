@@ -7,17 +7,24 @@
 
 namespace areq {
 
+const std::vector<EpisodeBatch::Field>& EpisodeBatch::fields() {
+  static const std::vector<Field> all = {
+      {"local_map", &EpisodeBatch::local_map, true},
+      {"local_goals", &EpisodeBatch::local_goals, true},
+      {"goal_count", &EpisodeBatch::goal_count, true},
+      {"goal_dist", &EpisodeBatch::goal_dist, true},
+      {"state", &EpisodeBatch::state, true},
+      {"actions", &EpisodeBatch::actions, false},
+      {"reward", &EpisodeBatch::reward, false},
+      {"terminated", &EpisodeBatch::terminated, false},
+      {"filled", &EpisodeBatch::filled, false},
+  };
+  return all;
+}
+
 EpisodeBatch EpisodeBatch::to(const torch::Device& device) const {
   EpisodeBatch b;
-  b.local_map = local_map.to(device);
-  b.local_goals = local_goals.to(device);
-  b.goal_count = goal_count.to(device);
-  b.goal_dist = goal_dist.to(device);
-  b.state = state.to(device);
-  b.actions = actions.to(device);
-  b.reward = reward.to(device);
-  b.terminated = terminated.to(device);
-  b.filled = filled.to(device);
+  for (const Field& f : fields()) b.*f.member = (this->*f.member).to(device);
   return b;
 }
 
@@ -87,15 +94,12 @@ void EpisodeBuffer::commit(int64_t slot, int64_t length) {
     if (from < until) x[slot].narrow(0, from, until - from).zero_();
   };
   // Observations exist for steps 0..length; steps are real for 0..length-1.
-  pad(data_.local_map, length + 1, T + 1);
-  pad(data_.local_goals, length + 1, T + 1);
-  pad(data_.goal_count, length + 1, T + 1);
-  pad(data_.goal_dist, length + 1, T + 1);
-  pad(data_.state, length + 1, T + 1);
-  pad(data_.actions, length, T);
-  pad(data_.reward, length, T);
-  pad(data_.terminated, length, T);
-  data_.filled[slot].zero_();
+  for (const auto& f : EpisodeBatch::fields()) {
+    if (f.per_observation)
+      pad(data_.*f.member, length + 1, T + 1);
+    else
+      pad(data_.*f.member, length, T);
+  }
   data_.filled[slot].narrow(0, 0, length).fill_(1.0f);
   if (!committed_[slot]) {
     committed_[slot] = 1;
@@ -105,21 +109,14 @@ void EpisodeBuffer::commit(int64_t slot, int64_t length) {
 
 EpisodeBatch EpisodeBuffer::gather(const std::vector<int64_t>& slots) const {
   const torch::Tensor index = torch::tensor(slots, torch::kInt64);
+  const int64_t T =
+      std::max<int64_t>(1, data_.filled.index_select(0, index).sum(1).max().item<float>());
   EpisodeBatch b;
-  b.filled = data_.filled.index_select(0, index);
-  const int64_t T = std::max<int64_t>(1, b.filled.sum(1).max().item<float>());
-  b.filled = b.filled.narrow(1, 0, T).contiguous();
-  auto take = [&](const torch::Tensor& x, int64_t steps) {
-    return x.index_select(0, index).narrow(1, 0, steps).contiguous();
-  };
-  b.local_map = take(data_.local_map, T + 1);
-  b.local_goals = take(data_.local_goals, T + 1);
-  b.goal_count = take(data_.goal_count, T + 1);
-  b.goal_dist = take(data_.goal_dist, T + 1);
-  b.state = take(data_.state, T + 1);
-  b.actions = take(data_.actions, T);
-  b.reward = take(data_.reward, T);
-  b.terminated = take(data_.terminated, T);
+  for (const auto& f : EpisodeBatch::fields())
+    b.*f.member = (data_.*f.member)
+                      .index_select(0, index)
+                      .narrow(1, 0, f.per_observation ? T + 1 : T)
+                      .contiguous();
   return b;
 }
 
@@ -141,15 +138,7 @@ EpisodeBatch EpisodeBuffer::sample(int64_t batch_size, Rng& rng) const {
 
 void EpisodeBuffer::save(const std::string& path) const {
   torch::serialize::OutputArchive archive;
-  archive.write("local_map", data_.local_map);
-  archive.write("local_goals", data_.local_goals);
-  archive.write("goal_count", data_.goal_count);
-  archive.write("goal_dist", data_.goal_dist);
-  archive.write("state", data_.state);
-  archive.write("actions", data_.actions);
-  archive.write("reward", data_.reward);
-  archive.write("terminated", data_.terminated);
-  archive.write("filled", data_.filled);
+  for (const auto& f : EpisodeBatch::fields()) archive.write(f.name, data_.*f.member);
   std::vector<int64_t> counters = {next_, size_};
   archive.write("counters", torch::tensor(counters, torch::kInt64));
   std::vector<int64_t> committed(committed_.begin(), committed_.end());
@@ -167,15 +156,7 @@ void EpisodeBuffer::load(const std::string& path) {
                 x.sizes(), ", expected ", dst.sizes());
     dst.copy_(x);
   };
-  read("local_map", data_.local_map);
-  read("local_goals", data_.local_goals);
-  read("goal_count", data_.goal_count);
-  read("goal_dist", data_.goal_dist);
-  read("state", data_.state);
-  read("actions", data_.actions);
-  read("reward", data_.reward);
-  read("terminated", data_.terminated);
-  read("filled", data_.filled);
+  for (const auto& f : EpisodeBatch::fields()) read(f.name, data_.*f.member);
   torch::Tensor counters, committed;
   archive.read("counters", counters);
   archive.read("committed", committed);

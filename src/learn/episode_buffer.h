@@ -7,6 +7,8 @@
 
 #include <torch/torch.h>
 
+#include <vector>
+
 #include "env/rng.h"
 #include "env/scenario.h"
 
@@ -26,6 +28,15 @@ struct EpisodeBatch {
   int64_t batch_size() const { return actions.size(0); }
   int64_t steps() const { return actions.size(1); }
   EpisodeBatch to(const torch::Device& device) const;
+
+  // Every tensor with its name: the one list that moving, padding, gathering and saving use.
+  // `per_observation` fields have T+1 steps (observations and state), the others T.
+  struct Field {
+    const char* name;
+    torch::Tensor EpisodeBatch::*member;
+    bool per_observation;
+  };
+  static const std::vector<Field>& fields();
 };
 
 // Pointers to one env's step outputs (an EnvPool row); see PoolBuffers.

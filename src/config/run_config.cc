@@ -10,6 +10,7 @@
 
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
+#include "env/strings.h"
 
 namespace areq {
 
@@ -120,9 +121,9 @@ const Field* find_field(const std::string& key) {
 }
 
 [[noreturn]] void unknown_key(const std::string& source, const std::string& key) {
-  std::string known;
-  for (const Field& f : fields()) known += (known.empty() ? "" : ", ") + f.key;
-  throw ConfigError(source + ": unknown key '" + key + "' (known keys: env, " + known +
+  std::vector<std::string> known;
+  for (const Field& f : fields()) known.push_back(f.key);
+  throw ConfigError(source + ": unknown key '" + key + "' (known keys: env, " + join(known) +
                     "; scenario keys go under env: or as --set env.KEY=VALUE)");
 }
 
@@ -151,9 +152,7 @@ std::string find_config_file(const std::string& name_or_path, const std::string&
     const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
     if (fs::is_regular_file(candidate)) return candidate.string();
   }
-  std::string list;
-  if (what == "preset")
-    for (const auto& p : known_presets()) list += (list.empty() ? "" : ", ") + p;
+  const std::string list = what == "preset" ? join(known_presets()) : "";
   throw ConfigError("unknown " + what + " '" + name_or_path + "': not a file, and not one of [" +
                     list + "]");
 }
@@ -290,9 +289,7 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   auto one_of = [&](const std::string& key, const std::string& value,
                     const std::vector<std::string>& allowed) {
     if (std::find(allowed.begin(), allowed.end(), value) != allowed.end()) return;
-    std::string list;
-    for (const auto& a : allowed) list += (list.empty() ? "" : " | ") + a;
-    fail(key, value, "one of " + list);
+    fail(key, value, "one of " + join(allowed, " | "));
   };
   auto positive = [&](const std::string& key, double value) {
     if (!(value > 0)) {

@@ -2,6 +2,7 @@
 #include "config/scenario_loader.h"
 
 #include "config/yaml_values.h"
+#include "env/strings.h"
 
 #include <yaml-cpp/yaml.h>
 
@@ -94,9 +95,8 @@ void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Nod
   else if (key == "max_map_attempts")
     c.max_map_attempts = as_int(v, src, key);
   else {
-    std::string known;
-    for (const auto& k : scenario_keys()) known += (known.empty() ? "" : ", ") + k;
-    throw ConfigError(src + ": unknown scenario key '" + key + "' (known keys: " + known + ")");
+    throw ConfigError(src + ": unknown scenario key '" + key +
+                      "' (known keys: " + join(scenario_keys()) + ")");
   }
 }
 
@@ -171,10 +171,8 @@ ScenarioConfig load_scenario(const std::string& name_or_path,
     }
     std::sort(known.begin(), known.end());
     known.erase(std::unique(known.begin(), known.end()), known.end());
-    std::string list;
-    for (const auto& k : known) list += (list.empty() ? "" : ", ") + k;
     throw ConfigError("unknown scenario '" + name_or_path + "': not a file, and not one of [" +
-                      list + "]");
+                      join(known) + "]");
   }
   ScenarioConfig config = load_scenario_file(path);
   for (const auto& o : overrides) apply_scenario_override(config, o);

@@ -4,6 +4,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "env/strings.h"
+
 namespace areq {
 
 namespace {
@@ -28,9 +30,8 @@ std::shared_ptr<EmbedderImpl> make_embedder(const std::string& kind, const Embed
   const auto& registry = embedder_registry();
   const auto it = registry.find(kind);
   if (it == registry.end()) {
-    std::string known;
-    for (const auto& k : agent_kinds()) known += (known.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("unknown agent '" + kind + "' (known: " + known + ")");
+    throw std::invalid_argument("unknown agent '" + kind + "' (known: " + join(agent_kinds()) +
+                                ")");
   }
   return it->second(o);
 }

@@ -4,6 +4,8 @@
 #include <map>
 #include <stdexcept>
 
+#include "env/strings.h"
+
 #include "nn/agent_net.h"
 
 namespace areq {
@@ -91,9 +93,8 @@ std::vector<std::string> mixer_kinds() {
 std::shared_ptr<MixerImpl> make_mixer(const MixerOptions& o) {
   const auto it = mixer_registry().find(o.kind);
   if (it == mixer_registry().end()) {
-    std::string known;
-    for (const auto& k : mixer_kinds()) known += (known.empty() ? "" : ", ") + k;
-    throw std::invalid_argument("unknown mixer '" + o.kind + "' (known: " + known + ")");
+    throw std::invalid_argument("unknown mixer '" + o.kind + "' (known: " + join(mixer_kinds()) +
+                                ")");
   }
   return it->second(o);
 }

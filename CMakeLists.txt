@@ -84,17 +84,19 @@ if(NOT AREQ_ENV_ONLY)
   target_link_libraries(areq_learner_bench PUBLIC areq_run PRIVATE areq_options)
 endif()
 
-# app/: the `areq` command-line tool (needs the learner, so not in AREQ_ENV_ONLY builds).
-if(NOT AREQ_ENV_ONLY)
+# app/: the `areq` command-line tool. Without LibTorch (AREQ_ENV_ONLY) it has the environment's
+# subcommands only; with it, also train, eval and bench learner.
 add_executable(areq
   src/app/main.cc
   src/app/cmd_rollout.cc
-  src/app/cmd_bench.cc
-  src/app/cmd_train.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_learner_bench CLI11::CLI11
-                                   areq_options)
-set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  src/app/cmd_bench.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+if(NOT AREQ_ENV_ONLY)
+  target_sources(areq PRIVATE src/app/cmd_train.cc)
+  target_link_libraries(areq PRIVATE areq_learner_bench)
+  target_compile_definitions(areq PRIVATE AREQ_WITH_TORCH)
 endif()
+set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 if(AREQ_BUILD_TESTS)
   enable_testing()

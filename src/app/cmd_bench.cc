@@ -1,10 +1,13 @@
-// `areq bench`: benchmarks. `bench env` measures env-step throughput (see bench/env_bench.h).
+// `areq bench`: benchmarks. `bench env` measures env-step throughput (see bench/env_bench.h);
+// `bench learner` (LibTorch builds only) measures learner updates (bench/learner_bench.h).
 #include <iostream>
 #include <memory>
 
 #include "app/commands.h"
 #include "bench/env_bench.h"
+#ifdef AREQ_WITH_TORCH
 #include "bench/learner_bench.h"
+#endif
 
 namespace areq {
 
@@ -27,6 +30,7 @@ Command add_bench_command(CLI::App& app) {
       ->check(CLI::Range(0.01, 3600.0));
   env->add_option("--seed", opt->seed, "Base seed")->capture_default_str();
   env->add_flag("!--no-naive", opt->naive, "Skip the naive reference");
+#ifdef AREQ_WITH_TORCH
   auto lopt = std::make_shared<LearnerBenchOptions>();
   CLI::App* learner = bench->add_subcommand(
       "learner", "ms per update vs the per-step loop and the pymarl-style QMIX update");
@@ -47,6 +51,9 @@ Command add_bench_command(CLI::App& app) {
     if (env->parsed()) return run_env_bench(*opt, std::cout);
     return run_learner_bench(*lopt, std::cout);
   };
+#else
+  return [opt] { return run_env_bench(*opt, std::cout); };
+#endif
 }
 
 }  // namespace areq

@@ -60,6 +60,7 @@ if(NOT AREQ_ENV_ONLY)
   # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).
   add_library(areq_nn STATIC
     src/nn/ensemble_head.cc
+    src/nn/table_attention.cc
     src/nn/embedders.cc
     src/nn/agent_net.cc
     src/nn/mixers.cc)

@@ -31,7 +31,9 @@ PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
     if (c.agent == "attention") {
       f.on_data += 2.0 * 8 * d;                 // goal-distribution token embedding
       f.on_activations += 2.0 * d * N * d * 2;  // its score (e_lm Wq^T Wk . e_gd) and value
-      f.on_activations += 2.0 * N * T * d * 2;  // scores against the FOV table, weighted sum
+      // Scores against the row's own goal tokens and their weighted sum, counted for K tokens
+      // (the most a row can show; a typical row shows fewer, so this is an upper bound).
+      f.on_activations += 2.0 * N * K * d * 2;
       // Once per call: the token table, its keys and values, G = Wq^T K and Wq^T Wk.
       f.per_forward += T * (2.0 * 2 * d + 2.0 * 2 * d * N * d) + 2.0 * N * d * d * (T + d);
     } else {

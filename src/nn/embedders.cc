@@ -1,6 +1,8 @@
 // Observation embedders (paper §5.1 eq. 4, fig. 2a; DESIGN §3).
 #include "nn/embedders.h"
 
+#include "nn/table_attention.h"
+
 #include <cmath>
 #include <limits>
 
@@ -76,11 +78,11 @@ Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
   const torch::Tensor e_lm = local_map_->forward(obs);                         // [M, d]
   const torch::Tensor e_gd = torch::relu(goal_dist_->forward(obs.goal_dist));  // [M, d]
   // A goal token's embedding depends only on its offset, one of the T FOV cells: embed and
-  // project the T possible tokens once per call and read each row's tokens from that table —
-  // exactly the attention over the row's own tokens, padded to the batch's largest count.
-  // Query-key products are reassociated so that the per-row work is one large GEMM:
-  //   score^h[m, t] = (Wq^h e_lm[m]) . (Wk^h e_tok[t]) = e_lm[m] . G^h[:, t],
-  //   G^h = (Wq^h)^T (Wk^h e_tok^T)  ([d, T], computed once per call);
+  // project the T possible tokens once per call into key and value tables, and let every row
+  // attend over its own tokens read from them (nn/table_attention.h). The query projection is
+  // folded into the key table, so the query is e_lm itself:
+  //   score^h[m, t] = (Wq^h e_lm[m]) . (Wk^h e_tok[t]) = e_lm[m] . key_table^h[t],
+  //   key_table^h = e_tok (Wk^h)^T Wq^h  ([T, d], computed once per call);
   //   score^h_gd[m] = (e_lm[m] (Wq^h)^T Wk^h) . e_gd[m].
   const torch::Tensor wq = query_->weight.view({N, d, d});  // [N, out, in]
   const torch::Tensor wk = key_->weight.view({N, d, d});
@@ -99,25 +101,11 @@ Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
   }
   const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));  // [T, d]
   const torch::Tensor k_tok = torch::matmul(wk, e_tok.t());                 // [N, d, T]
-  const torch::Tensor G = torch::bmm(wq.transpose(1, 2), k_tok);            // [N, d, T]
-  const torch::Tensor scores_all =
-      torch::mm(e_lm, G.permute({1, 0, 2}).reshape({d, N * T})).view({M, N, T});
-  const torch::Tensor token = index.unsqueeze(1).expand({M, N, L});
-  const torch::Tensor scores_tok =
-      scores_all.gather(2, token).masked_fill(valid.unsqueeze(1).logical_not(),
-                                              -std::numeric_limits<float>::infinity()) *
-      scale;  // [M, N, L]
-  // split, not narrow: its backward is one cat instead of zero-filled full-size copies.
-  const auto attn = torch::softmax(torch::cat({scores_tok, score_gd}, -1), -1)
-                        .split_with_sizes({L, 1}, -1);  // [M, N, L], [M, N, 1]
-  // The weights back on the T cells (padding carries weight 0, so adding it is harmless),
-  // then one batched GEMM with the table's values.
-  const torch::Tensor attn_cells =
-      torch::zeros({M, N, T}, attn[0].options()).scatter_add(2, token, attn[0]);
-  const torch::Tensor v_tok =
+  const torch::Tensor key_table = torch::bmm(wq.transpose(1, 2), k_tok).transpose(1, 2);
+  const torch::Tensor value_table =
       value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
-  const torch::Tensor e_goal =
-      torch::bmm(attn_cells.permute({1, 0, 2}), v_tok) + (attn[1] * v_gd).permute({1, 0, 2});
+  const torch::Tensor e_goal = table_attention(e_lm, key_table, value_table, score_gd.squeeze(-1),
+                                               v_gd, index, obs.goal_count, scale);
   return Embedding{e_lm, e_goal};  // e_goal: [N, M, d]
 }
 

@@ -36,6 +36,38 @@ bool fused_cpu(const torch::Tensor& x) {
   return x.device().is_cpu() && x.scalar_type() == torch::kFloat32;
 }
 
+// The element-wise parts of one forward step for one member's R rows; x and g are the input
+// and hidden projections [R, 3H] (gates r, z, n). `__restrict` lets the compiler vectorise.
+// Pre-activations of r and z.
+void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* __restrict g,
+                  float* __restrict r, float* __restrict z) {
+  for (int64_t row = 0; row < R; ++row)
+    for (int64_t j = 0; j < H; ++j) {
+      r[row * H + j] = x[row * 3 * H + j] + g[row * 3 * H + j];
+      z[row * H + j] = x[row * 3 * H + H + j] + g[row * 3 * H + H + j];
+    }
+}
+
+// Pre-activation of n (x_n + r * g_n); g_n is kept for the backward.
+void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict g,
+                const float* __restrict r, float* __restrict n, float* __restrict ghn) {
+  for (int64_t row = 0; row < R; ++row)
+    for (int64_t j = 0; j < H; ++j) {
+      const float gn = g[row * 3 * H + 2 * H + j];
+      ghn[row * H + j] = gn;
+      n[row * H + j] = x[row * 3 * H + 2 * H + j] + r[row * H + j] * gn;
+    }
+}
+
+// h = n + z (h_prev - n); h_prev is kept for the backward.
+void gru_update(int64_t size, const float* __restrict h, const float* __restrict z,
+                const float* __restrict n, float* __restrict h_prev, float* __restrict out) {
+  for (int64_t i = 0; i < size; ++i) {
+    h_prev[i] = h[i];
+    out[i] = n[i] + z[i] * (h[i] - n[i]);
+  }
+}
+
 // Forward recurrence without autograd; fills `store` when given. Returns [N, steps, R, H].
 torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
                                const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps,
@@ -68,48 +100,54 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
       all_h.select(1, t).copy_(h);
       continue;
     }
-    for (int64_t m = 0; m < N; ++m) {  // pre-activations of r and z
-      const float* x = block(gx, m, t);
-      const float* g = gh.data_ptr<float>() + m * R * 3 * H;
-      float* r = block(st.r, m, k);
-      float* z = block(st.z, m, k);
-      for (int64_t row = 0; row < R; ++row)
-        for (int64_t j = 0; j < H; ++j) {
-          r[row * H + j] = x[row * 3 * H + j] + g[row * 3 * H + j];
-          z[row * H + j] = x[row * 3 * H + H + j] + g[row * 3 * H + H + j];
-        }
-    }
+    const float* ghp = gh.data_ptr<float>();
+    for (int64_t m = 0; m < N; ++m)
+      gru_gates_rz(R, H, block(gx, m, t), ghp + m * R * 3 * H, block(st.r, m, k),
+                   block(st.z, m, k));
     st.r.select(1, k).sigmoid_();
     st.z.select(1, k).sigmoid_();
-    for (int64_t m = 0; m < N; ++m) {  // pre-activation of n
-      const float* x = block(gx, m, t);
-      const float* g = gh.data_ptr<float>() + m * R * 3 * H;
-      const float* r = block(st.r, m, k);
-      float* n = block(st.n, m, k);
-      float* ghn = block(st.ghn, m, k);
-      for (int64_t row = 0; row < R; ++row)
-        for (int64_t j = 0; j < H; ++j) {
-          const float gn = g[row * 3 * H + 2 * H + j];
-          ghn[row * H + j] = gn;
-          n[row * H + j] = x[row * 3 * H + 2 * H + j] + r[row * H + j] * gn;
-        }
-    }
+    for (int64_t m = 0; m < N; ++m)
+      gru_gate_n(R, H, block(gx, m, t), ghp + m * R * 3 * H, block(st.r, m, k), block(st.n, m, k),
+                 block(st.ghn, m, k));
     st.n.select(1, k).tanh_();
-    for (int64_t m = 0; m < N; ++m) {  // h = n + z (h_prev - n)
-      const float* z = block(st.z, m, k);
-      const float* n = block(st.n, m, k);
-      float* hp = block(st.h_prev, m, k);
-      float* out = block(all_h, m, t);
-      const float* hm = h.data_ptr<float>() + m * R * H;
-      for (int64_t i = 0; i < R * H; ++i) {
-        hp[i] = hm[i];
-        out[i] = n[i] + z[i] * (hm[i] - n[i]);
-      }
-    }
+    for (int64_t m = 0; m < N; ++m)
+      gru_update(R * H, h.data_ptr<float>() + m * R * H, block(st.z, m, k), block(st.n, m, k),
+                 block(st.h_prev, m, k), block(all_h, m, t));
     h = all_h.select(1, t).contiguous();
   }
   h = h.clone();  // own storage: the last state must not alias the returned sequence
   return all_h;
+}
+
+// One step of the GRU backward for one member's R rows (h = n + z (h_prev - n)): from the
+// gradient d = dh + upstream of the step's output, the gradients of the gate pre-activations
+// with respect to the input projections (gx) and the hidden projections (gh, whose n part is
+// scaled by r), and the part of dh_{t-1} that does not go through W_hh (direct = d z).
+// `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
+template <bool kUpstream>
+void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const float* __restrict up,
+                       const float* __restrict r, const float* __restrict z,
+                       const float* __restrict n, const float* __restrict ghn,
+                       const float* __restrict hp, float* __restrict direct, float* __restrict gx,
+                       float* __restrict gh) {
+  for (int64_t row = 0; row < R; ++row) {
+    float* __restrict gxr = gx + row * 3 * H;
+    float* __restrict ghr = gh + row * 3 * H;
+    for (int64_t j = 0; j < H; ++j) {
+      const int64_t i = row * H + j;
+      const float d = kUpstream ? dh[i] + up[i] : dh[i];
+      const float dn = d * (1.0f - z[i]) * (1.0f - n[i] * n[i]);
+      const float dz = d * (hp[i] - n[i]) * z[i] * (1.0f - z[i]);
+      const float dr = dn * ghn[i] * r[i] * (1.0f - r[i]);
+      gxr[j] = dr;
+      gxr[H + j] = dz;
+      gxr[2 * H + j] = dn;
+      ghr[j] = dr;
+      ghr[H + j] = dz;
+      ghr[2 * H + j] = dn * r[i];
+      direct[i] = d * z[i];
+    }
+  }
 }
 
 class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction> {
@@ -158,30 +196,16 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
         continue;
       }
       for (int64_t m = 0; m < N; ++m) {
+        const float* up = d_all.defined() ? block(d_all, m, t) : nullptr;
+        const float* dhm = dh.data_ptr<float>() + m * R * H;
+        float* direct = dh_direct.data_ptr<float>() + m * R * H;
         const float *r = block(r_all, m, t), *z = block(z_all, m, t), *n = block(n_all, m, t);
         const float *ghn = block(ghn_all, m, t), *hp = block(h_prev, m, t);
-        const float* up = d_all.defined() ? block(d_all, m, t) : nullptr;
-        float* dhm = dh.data_ptr<float>() + m * R * H;
-        float* direct = dh_direct.data_ptr<float>() + m * R * H;
-        float* gx = block(d_gx, m, t);
-        float* gh = block(d_gh, m, t);
-        for (int64_t row = 0; row < R; ++row)
-          for (int64_t j = 0; j < H; ++j) {
-            const int64_t i = row * H + j;
-            const float d = dhm[i] + (up ? up[i] : 0.0f);  // h = n + z (h_prev - n)
-            const float dn = d * (1.0f - z[i]) * (1.0f - n[i] * n[i]);
-            const float dz = d * (hp[i] - n[i]) * z[i] * (1.0f - z[i]);
-            const float dr = dn * ghn[i] * r[i] * (1.0f - r[i]);
-            float* gxr = gx + row * 3 * H;
-            float* ghr = gh + row * 3 * H;
-            gxr[j] = dr;
-            gxr[H + j] = dz;
-            gxr[2 * H + j] = dn;
-            ghr[j] = dr;
-            ghr[H + j] = dz;
-            ghr[2 * H + j] = dn * r[i];
-            direct[i] = d * z[i];
-          }
+        float *gx = block(d_gx, m, t), *gh = block(d_gh, m, t);
+        if (up)
+          gru_step_backward<true>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh);
+        else
+          gru_step_backward<false>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh);
       }
       dh = torch::baddbmm(dh_direct, gh_t, w_hh_t);  // contiguous, fresh
     }

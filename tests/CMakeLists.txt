@@ -17,4 +17,9 @@ areq_test_binary(config_tests config areq_config)
 areq_test_binary(bench_tests bench areq_bench)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
+  # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.
+  add_test(NAME reproduce_fig3_smoke
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_fig3_test.sh
+                   ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
+  set_tests_properties(reproduce_fig3_smoke PROPERTIES LABELS sweep TIMEOUT 300)
 endif()

@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# scripts/reproduce_fig3.sh at --scale smoke: runs finish and are marked DONE; a second call
+# skips them; a run whose last checkpoint and DONE marker are gone (as if killed after its first
+# checkpoint) resumes from the checkpoint it has and ends with one metrics row per evaluation.
+# Usage: reproduce_fig3_test.sh SOURCE_DIR BUILD_DIR
+set -euo pipefail
+src="$1" build="$2"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+sweep=("$src/scripts/reproduce_fig3.sh" --scale smoke --seeds 1 --jobs 2
+       --presets areq,areq_wo_re_utd1 --out "$out" --build "$build")
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"${sweep[@]}" >"$out/first.txt"
+for run in areq__seed0 areq_wo_re_utd1__seed0; do
+  [ -e "$out/$run/DONE" ] || fail "$run has no DONE marker"
+done
+# smoke: areq evaluates at t_env 0, 400, 800; the UTD-1 run has twice the steps (0 ... 1600).
+[ "$(tail -n +2 "$out/areq__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = "0 400 800 " ] ||
+  fail "areq t_env column: $(cut -d, -f1 "$out/areq__seed0/metrics.csv" | tr '\n' ' ')"
+[ "$(tail -n +2 "$out/areq_wo_re_utd1__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = \
+  "0 400 800 1200 1600 " ] || fail "utd1 t_env column"
+
+"${sweep[@]}" >"$out/second.txt"
+[ "$(grep -c '^done already' "$out/second.txt")" = 2 ] || fail "second call re-ran: $(cat "$out/second.txt")"
+
+# Simulate a kill after the first checkpoint: drop DONE and the final checkpoint.
+rm "$out/areq__seed0/DONE"
+rm -r "$out/areq__seed0/checkpoints/800"
+touch "$out/areq__seed0/checkpoints/400/kept"  # survives only if the run is resumed, not redone
+"${sweep[@]}" >"$out/third.txt"
+grep -q '^start: .*areq__seed0' "$out/third.txt" || fail "areq was not restarted: $(cat "$out/third.txt")"
+[ -e "$out/areq__seed0/checkpoints/400/kept" ] || fail "areq was started again, not resumed"
+[ -d "$out/areq__seed0/checkpoints/800" ] || fail "resumed run wrote no final checkpoint"
+[ -e "$out/areq__seed0/DONE" ] || fail "resumed run not marked DONE"
+[ "$(tail -n +2 "$out/areq__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = "0 400 800 " ] ||
+  fail "after resume, t_env column: $(cut -d, -f1 "$out/areq__seed0/metrics.csv" | tr '\n' ' ')"
+
+# Bad arguments name the value.
+if "$src/scripts/reproduce_fig3.sh" --scale huge 2>"$out/err.txt"; then fail "--scale huge accepted"; fi
+grep -q "'huge'" "$out/err.txt" || fail "error does not name the scale: $(cat "$out/err.txt")"
+echo "reproduce_fig3 smoke sweep: ok"

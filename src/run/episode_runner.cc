@@ -1,6 +1,8 @@
 // Episode collection through the EnvPool (DESIGN §4).
 #include "run/episode_runner.h"
 
+#include <chrono>
+
 #include <algorithm>
 
 namespace areq {
@@ -41,7 +43,10 @@ std::vector<EpisodeStats> EpisodeRunner::run_round(QLearner& learner, double eps
   const EnvSpec& spec = pool_.spec();
   const int B = pool_.num_envs(), n = spec.n_agents, A = spec.n_actions;
   const PoolBuffers& out = pool_.buffers();
+  using Clock = std::chrono::steady_clock;
+  auto env_start = Clock::now();
   pool_.reset();
+  env_seconds_ += std::chrono::duration<double>(Clock::now() - env_start).count();
 
   std::vector<int64_t> slots(static_cast<size_t>(B), -1);
   std::vector<EpisodeRecorder> recorders(records ? static_cast<size_t>(B) : 0);
@@ -78,7 +83,9 @@ std::vector<EpisodeStats> EpisodeRunner::run_round(QLearner& learner, double eps
                        ? static_cast<int32_t>(rng.below(static_cast<uint64_t>(A)))
                        : g[a];
     }
+    env_start = Clock::now();
     pool_.step(actions.data(), active.data());
+    env_seconds_ += std::chrono::duration<double>(Clock::now() - env_start).count();
     auto last = last_actions.accessor<int64_t, 2>();
     for (int j = 0; j < B; ++j) {
       if (!active[j]) continue;

@@ -39,9 +39,13 @@ class EpisodeRunner {
 
   EnvPool& pool() { return pool_; }
   int num_envs() const { return pool_.num_envs(); }
+  // Seconds spent inside the env pool (reset and step) over all rounds so far; the rest of a
+  // round's time is acting (the agent network) and writing to the buffer.
+  double env_seconds() const { return env_seconds_; }
 
  private:
   EnvPool pool_;
+  double env_seconds_ = 0;
 };
 
 // Linear ε schedule: start -> finish over `anneal_time` env steps, then constant.

@@ -36,6 +36,7 @@ const std::vector<std::string>& MetricsLog::default_columns() {
                                                    "updates_per_s",
                                                    "wall_time_s",
                                                    "time_collect_s",
+                                                   "time_env_s",
                                                    "time_update_s",
                                                    "time_eval_s"};
   return columns;
@@ -71,6 +72,43 @@ void truncate_file(const fs::path& path, int64_t limit, bool csv) {
   }
   fs::rename(tmp, path);
 }
+std::string format_value(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return buf;
+}
+
+std::string header_line(const std::vector<std::string>& columns) {
+  std::string line;
+  for (size_t i = 0; i < columns.size(); ++i) line += (i ? "," : "") + columns[i];
+  return line;
+}
+
+// A run resumed by a version with other columns: rewrite metrics.csv under the new header from
+// the rows of metrics.jsonl (matched by name; a column a row lacks stays empty).
+void rebuild_csv(const fs::path& csv, const fs::path& jsonl,
+                 const std::vector<std::string>& columns) {
+  std::ostringstream text;
+  text << header_line(columns) << "\n";
+  std::ifstream in(jsonl);
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty()) continue;
+    const nlohmann::json row = nlohmann::json::parse(line);
+    for (size_t i = 0; i < columns.size(); ++i) {
+      text << (i ? "," : "");
+      if (row.contains(columns[i]) && row[columns[i]].is_number())
+        text << format_value(row[columns[i]].get<double>());
+    }
+    text << "\n";
+  }
+  const fs::path tmp = csv.string() + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::trunc);
+    out << text.str();
+  }
+  fs::rename(tmp, csv);
+}
 }  // namespace
 
 MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns, int64_t keep_until)
@@ -81,14 +119,17 @@ MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns,
     truncate_file(csv_path, keep_until, true);
     truncate_file(jsonl_path, keep_until, false);
   }
+  if (keep_until >= 0 && fs::exists(csv_path) && fs::exists(jsonl_path)) {
+    std::ifstream in(csv_path);
+    std::string header;
+    std::getline(in, header);
+    if (header != header_line(columns_)) rebuild_csv(csv_path, jsonl_path, columns_);
+  }
   const bool has_header = fs::exists(csv_path) && fs::file_size(csv_path) > 0;
   csv_.open(csv_path, std::ios::app);
   jsonl_.open(jsonl_path, std::ios::app);
   if (!csv_ || !jsonl_) throw std::runtime_error("cannot write metrics in '" + dir + "'");
-  if (!has_header) {
-    for (size_t i = 0; i < columns_.size(); ++i) csv_ << (i ? "," : "") << columns_[i];
-    csv_ << "\n" << std::flush;
-  }
+  if (!has_header) csv_ << header_line(columns_) << "\n" << std::flush;
 }
 
 void MetricsLog::write(const std::map<std::string, double>& row) {
@@ -97,9 +138,7 @@ void MetricsLog::write(const std::map<std::string, double>& row) {
     const auto it = row.find(columns_[i]);
     csv_ << (i ? "," : "");
     if (it != row.end() && std::isfinite(it->second)) {
-      char buf[64];
-      std::snprintf(buf, sizeof(buf), "%.10g", it->second);
-      csv_ << buf;
+      csv_ << format_value(it->second);
       j[columns_[i]] = it->second;
     }
   }

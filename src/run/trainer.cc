@@ -142,6 +142,7 @@ void Trainer::save_checkpoint() {
                           {"last_log_t", last_log_t_},
                           {"last_save_t", t_env_},
                           {"time_collect_s", time_collect_},
+                          {"time_env_s", time_env_},
                           {"time_update_s", time_update_},
                           {"time_eval_s", time_eval_},
                           {"buffer_saved", config_.save_buffer}};
@@ -165,6 +166,7 @@ void Trainer::load_checkpoint(const std::string& dir) {
   last_log_t_ = state.at("last_log_t").get<int64_t>();
   last_save_t_ = state.at("last_save_t").get<int64_t>();
   time_collect_ = state.at("time_collect_s").get<double>();
+  time_env_ = state.value("time_env_s", 0.0);  // absent in checkpoints of older versions
   time_update_ = state.at("time_update_s").get<double>();
   time_eval_ = state.at("time_eval_s").get<double>();
   wall_before_ = time_collect_ + time_update_ + time_eval_;
@@ -216,6 +218,7 @@ RoundSummary Trainer::run() {
         {"updates_per_s", double(learner_.updates() - updates_at_log) / dt},
         {"wall_time_s", wall_before_ + seconds_since(start)},
         {"time_collect_s", time_collect_},
+        {"time_env_s", time_env_},
         {"time_update_s", time_update_},
         {"time_eval_s", time_eval_}};
     if (train.episodes > 0) {
@@ -263,9 +266,11 @@ RoundSummary Trainer::run() {
     const double eps = epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
                                   config_.epsilon_anneal_time);
     auto t0 = Clock::now();
+    const double env_before = runner_.env_seconds();
     const std::vector<EpisodeStats> round =
         runner_.run_round(learner_, eps, rng_, &buffer_, nullptr);
     time_collect_ += seconds_since(t0);
+    time_env_ += runner_.env_seconds() - env_before;
     ++rounds_;
     for (const auto& e : round) {
       t_env_ += e.length;

@@ -56,7 +56,7 @@ class Trainer {
   Rng rng_;
   int64_t t_env_ = 0, episodes_ = 0, rounds_ = 0;
   int64_t last_test_t_ = -1, last_log_t_ = 0, last_save_t_ = 0;
-  double time_collect_ = 0, time_update_ = 0, time_eval_ = 0, wall_before_ = 0;
+  double time_collect_ = 0, time_env_ = 0, time_update_ = 0, time_eval_ = 0, wall_before_ = 0;
 };
 
 }  // namespace areq

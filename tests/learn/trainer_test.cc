@@ -111,6 +111,9 @@ TEST_P(PresetSmoke, LoadsAndTrainsAFewHundredSteps) {
   const double t_end = csv.value(end, "t_env");
   EXPECT_GE(t_end, 300.0);
   EXPECT_GT(csv.value(end, "updates"), 0.0);
+  // The env's share of collection time is part of it.
+  EXPECT_GT(csv.value(end, "time_env_s"), 0.0);
+  EXPECT_LE(csv.value(end, "time_env_s"), csv.value(end, "time_collect_s"));
   bool loss_logged = false;
   for (size_t r = 0; r < csv.rows.size(); ++r) {
     const double loss = csv.value(r, "loss");

@@ -1,0 +1,62 @@
+// metrics.csv / metrics.jsonl (run/metrics_log.h): rows past a resumed checkpoint are dropped,
+// and a run resumed by a version with different columns gets a consistent CSV.
+#include "run/metrics_log.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace areq {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_file(const fs::path& path) {
+  std::ifstream in(path);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+fs::path fresh_dir(const std::string& name) {
+  const fs::path dir = fs::temp_directory_path() / ("areq_metrics_" + name);
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+TEST(MetricsLog, ResumeDropsRowsAfterTheCheckpoint) {
+  const fs::path dir = fresh_dir("resume");
+  {
+    MetricsLog log(dir.string(), {"t_env", "a"});
+    for (double t : {0.0, 100.0, 200.0}) log.write({{"t_env", t}, {"a", t / 10}});
+  }
+  {
+    MetricsLog log(dir.string(), {"t_env", "a"}, /*keep_until=*/100);
+    log.write({{"t_env", 150.0}, {"a", 1.5}});
+  }
+  EXPECT_EQ(read_file(dir / "metrics.csv"), "t_env,a\n0,0\n100,10\n150,1.5\n");
+  fs::remove_all(dir);
+}
+
+TEST(MetricsLog, ResumeWithNewColumnsRewritesTheCsvByName) {
+  const fs::path dir = fresh_dir("columns");
+  {
+    MetricsLog log(dir.string(), {"t_env", "a", "b"});
+    log.write({{"t_env", 0.0}, {"a", 1.0}, {"b", 2.0}});
+    log.write({{"t_env", 10.0}, {"a", 3.0}, {"b", 4.0}});
+  }
+  {
+    MetricsLog log(dir.string(), {"t_env", "a", "c", "b"}, /*keep_until=*/10);
+    log.write({{"t_env", 20.0}, {"a", 5.0}, {"c", 6.0}, {"b", 7.0}});
+  }
+  // Old rows keep their values under the new header; the column they lack stays empty.
+  EXPECT_EQ(read_file(dir / "metrics.csv"), "t_env,a,c,b\n0,1,,2\n10,3,,4\n20,5,6,7\n");
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace areq

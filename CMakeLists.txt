@@ -55,6 +55,15 @@ add_library(areq_bench STATIC
   src/bench/env_bench.cc)
 target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
 
+# viz/: learning curves (gnuplot as a subprocess) and episode replays (giflib GIF, offline HTML
+# viewer) — issue 4 "Curves" and "Replays". No LibTorch, so env-only builds have plot and replay.
+add_library(areq_viz STATIC
+  src/viz/run_metrics.cc
+  src/viz/curves.cc
+  src/viz/subprocess.cc
+  src/viz/gnuplot_curves.cc)
+target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp areq_options)
+
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)
   # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).

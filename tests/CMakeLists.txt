@@ -15,6 +15,8 @@ endfunction()
 areq_test_binary(env_tests env areq_env)
 areq_test_binary(config_tests config areq_config)
 areq_test_binary(bench_tests bench areq_bench)
+areq_test_binary(viz_tests viz areq_viz)
+
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
 endif()

@@ -1,0 +1,33 @@
+// A run folder's learning-curve data for `areq plot` (issue 4 "Curves", DESIGN §5): the preset
+// the run belongs to (`name` in its config.yaml, else the folder name before "__seed") and the
+// rows of its metrics.csv (run/metrics_log.h: header first, one row per evaluation, empty cells
+// for values a row does not have).
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace areq {
+
+struct RunMetrics {
+  std::string dir;
+  std::string preset;
+  std::vector<std::string> columns;
+  std::vector<std::vector<double>> rows;  // NaN for an empty cell
+  std::vector<int> lines;                 // 1-based line of each row in metrics.csv
+
+  // Index of a column; throws std::invalid_argument naming the file and listing the columns.
+  size_t column(const std::string& name) const;
+};
+
+// The preset of a run folder: the `name` key of DIR/config.yaml when that file exists (an
+// unreadable file or a missing key is an error), otherwise the folder name up to "__seed".
+std::string run_preset(const std::string& dir);
+
+// Reads DIR/metrics.csv. Errors (std::invalid_argument) name the file and line: a missing file
+// or header, a row with the wrong number of fields, a value that is not a number, t_env missing
+// or not increasing. A last line without a newline is a row being written by a running trainer
+// and is skipped.
+RunMetrics read_run(const std::string& dir);
+
+}  // namespace areq

@@ -57,12 +57,19 @@ target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_option
 
 # viz/: learning curves (gnuplot as a subprocess) and episode replays (giflib GIF, offline HTML
 # viewer) — issue 4 "Curves" and "Replays". No LibTorch, so env-only builds have plot and replay.
+find_package(GIF REQUIRED)
 add_library(areq_viz STATIC
   src/viz/run_metrics.cc
   src/viz/curves.cc
   src/viz/subprocess.cc
-  src/viz/gnuplot_curves.cc)
-target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp areq_options)
+  src/viz/gnuplot_curves.cc
+  src/viz/replay_episodes.cc
+  src/viz/indexed_image.cc
+  src/viz/bitmap_font.cc
+  src/viz/replay_raster.cc
+  src/viz/gif_writer.cc
+  src/viz/replay_gif.cc)
+target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp GIF::GIF areq_options)
 
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)

@@ -16,6 +16,7 @@ areq_test_binary(env_tests env areq_env)
 areq_test_binary(config_tests config areq_config)
 areq_test_binary(bench_tests bench areq_bench)
 areq_test_binary(viz_tests viz areq_viz)
+target_link_libraries(viz_tests PRIVATE GIF::GIF)  # the GIF test decodes with giflib's reader
 
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)

@@ -58,6 +58,10 @@ target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_option
 # viz/: learning curves (gnuplot as a subprocess) and episode replays (giflib GIF, offline HTML
 # viewer) — issue 4 "Curves" and "Replays". No LibTorch, so env-only builds have plot and replay.
 find_package(GIF REQUIRED)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/viz/viewer.html AREQ_VIEWER_HTML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/viz/viewer.html)
+configure_file(src/viz/viewer_template.cc.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc @ONLY)
 add_library(areq_viz STATIC
   src/viz/run_metrics.cc
   src/viz/curves.cc
@@ -68,7 +72,9 @@ add_library(areq_viz STATIC
   src/viz/bitmap_font.cc
   src/viz/replay_raster.cc
   src/viz/gif_writer.cc
-  src/viz/replay_gif.cc)
+  src/viz/replay_gif.cc
+  src/viz/replay_html.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc)
 target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp GIF::GIF areq_options)
 
 if(NOT AREQ_ENV_ONLY)

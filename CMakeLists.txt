@@ -98,7 +98,8 @@ if(NOT AREQ_ENV_ONLY)
     src/run/metrics_log.cc
     src/run/trainer.cc
     src/run/threads.cc)
-  target_link_libraries(areq_run PUBLIC areq_learn ${CMAKE_DL_LIBS} PRIVATE areq_options)
+  # areq_viz: the trainer refreshes curves.png after each evaluation (viz/gnuplot_curves.h).
+  target_link_libraries(areq_run PUBLIC areq_learn areq_viz ${CMAKE_DL_LIBS} PRIVATE areq_options)
   add_library(areq_learner_bench STATIC
     src/bench/flops.cc
     src/bench/pymarl_qmix.cc
@@ -111,8 +112,11 @@ endif()
 add_executable(areq
   src/app/main.cc
   src/app/cmd_rollout.cc
-  src/app/cmd_bench.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+  src/app/cmd_bench.cc
+  src/app/cmd_plot.cc
+  src/app/cmd_replay.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz CLI11::CLI11
+                                   areq_options)
 if(NOT AREQ_ENV_ONLY)
   target_sources(areq PRIVATE src/app/cmd_train.cc)
   target_link_libraries(areq PRIVATE areq_learner_bench)

@@ -18,6 +18,12 @@ areq_test_binary(bench_tests bench areq_bench)
 areq_test_binary(viz_tests viz areq_viz)
 target_link_libraries(viz_tests PRIVATE GIF::GIF)  # the GIF test decodes with giflib's reader
 
+# `areq replay` on a truncated file fails naming the file and line.
+add_test(NAME replay_cli_names_the_bad_line
+         COMMAND $<TARGET_FILE:areq> replay ${CMAKE_CURRENT_SOURCE_DIR}/data/replay_truncated.jsonl
+                 -o ${CMAKE_BINARY_DIR}/replay_cli_test.html)
+set_tests_properties(replay_cli_names_the_bad_line PROPERTIES LABELS viz
+  PASS_REGULAR_EXPRESSION "areq: error: .*replay_truncated.jsonl:3: not a valid episode record")
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
 endif()

@@ -13,6 +13,10 @@ using Command = std::function<int()>;
 Command add_rollout_command(CLI::App& app);
 // `areq bench env`: env-step throughput of the fast path and of the naive reference.
 Command add_bench_command(CLI::App& app);
+// `areq plot`: learning curves of run folders (viz/gnuplot_curves.h).
+Command add_plot_command(CLI::App& app);
+// `areq replay`: episode records as an animated GIF or an offline HTML viewer (viz/).
+Command add_replay_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);

@@ -24,6 +24,8 @@ int main(int argc, char** argv) {
   std::map<std::string, areq::Command> commands;
   commands["rollout"] = areq::add_rollout_command(app);
   commands["bench"] = areq::add_bench_command(app);
+  commands["plot"] = areq::add_plot_command(app);
+  commands["replay"] = areq::add_replay_command(app);
 #ifdef AREQ_WITH_TORCH
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);

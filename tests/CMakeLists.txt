@@ -18,6 +18,22 @@ areq_test_binary(bench_tests bench areq_bench)
 areq_test_binary(viz_tests viz areq_viz)
 target_link_libraries(viz_tests PRIVATE GIF::GIF)  # the GIF test decodes with giflib's reader
 
+# The HTML replay viewer in headless Chromium (tests/viz/viewer_browser_test.py, docs/viewer.md),
+# driven by Debian's Python 3 (standard library only). Screenshots stay in viewer_test/.
+find_program(AREQ_SYSTEM_PYTHON3 NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT AREQ_SYSTEM_PYTHON3)
+  find_program(AREQ_SYSTEM_PYTHON3 NAMES python3)
+endif()
+if(AREQ_SYSTEM_PYTHON3)
+  add_test(NAME viewer_browser
+           COMMAND ${AREQ_SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/viz/viewer_browser_test.py
+                   --areq $<TARGET_FILE:areq> --browser chromium
+                   --out ${CMAKE_BINARY_DIR}/viewer_test)
+else()
+  add_test(NAME viewer_browser
+           COMMAND sh -c "echo 'python3 not found: run scripts/setup.sh'; exit 1")
+endif()
+set_tests_properties(viewer_browser PROPERTIES LABELS viewer TIMEOUT 300)
 # `areq replay` on a truncated file fails naming the file and line.
 add_test(NAME replay_cli_names_the_bad_line
          COMMAND $<TARGET_FILE:areq> replay ${CMAKE_CURRENT_SOURCE_DIR}/data/replay_truncated.jsonl

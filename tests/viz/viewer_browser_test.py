@@ -350,7 +350,11 @@ def main():
     ap.add_argument("--browser", default="chromium")
     ap.add_argument("--out", required=True)
     args = ap.parse_args()
-    signal.alarm(240)  # a hung browser must not hang the test run
+    def give_up(signum, frame):
+        raise TimeoutError("the browser test took more than 240 s")
+
+    signal.signal(signal.SIGALRM, give_up)  # raised inside main, so the browser is closed
+    signal.alarm(240)
     out = os.path.abspath(args.out)
     os.makedirs(out, exist_ok=True)
     browser_bin = shutil.which(args.browser)

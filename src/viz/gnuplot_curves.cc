@@ -150,6 +150,7 @@ std::string curves_script(const std::vector<CurvePanel>& panels, const std::stri
     << "set key below maxcols 3\n"
     << "set bmargin " << num(5 + 1.5 * static_cast<double>(key_rows)) << "\n"
     << "set format x \"%.1s%c\"\n"
+    << "set autoscale xfix\n"  // the x axis ends at the last evaluation
     << "set xlabel \"t_env (env steps)\"\n"
     << "set style fill transparent solid 0.2 noborder\n";
   s << "set multiplot layout 1," << panels.size();

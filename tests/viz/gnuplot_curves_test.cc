@@ -219,6 +219,17 @@ TEST(GnuplotCurves, RefreshRunCurvesDrawsIntoTheRunFolder) {
   refresh_run_curves(run.string());
   EXPECT_EQ(png_size(viz_test::read_text(run / "curves.png")).first, 1160u);
   EXPECT_TRUE(contains(viz_test::read_text(run / "curves.dat"), "areq, 1 run(s)"));
+
+  // After the first evaluation the run has one row (t_env = 0): still a figure.
+  const std::string csv = viz_test::read_text(run / "metrics.csv");
+  const size_t second_newline = csv.find('\n', csv.find('\n') + 1);
+  viz_test::write_text(run / "metrics.csv", csv.substr(0, second_newline + 1));
+  fs::remove(run / "curves.png");
+  refresh_run_curves(run.string());
+  EXPECT_EQ(png_size(viz_test::read_text(run / "curves.png")).first, 1160u);
+  const std::string one = viz_test::read_text(run / "curves.dat");
+  EXPECT_TRUE(contains(one, "# t_env mean std\n0 0.5 0\n\n\n# index 1"));  // goals found
+  EXPECT_EQ(one.substr(one.size() - 23), "# t_env mean std\n0 0 0\n");     // success rate
 }
 
 }  // namespace

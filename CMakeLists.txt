@@ -55,6 +55,28 @@ add_library(areq_bench STATIC
   src/bench/env_bench.cc)
 target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
 
+# viz/: learning curves (gnuplot as a subprocess) and episode replays (giflib GIF, offline HTML
+# viewer) — issue 4 "Curves" and "Replays". No LibTorch, so env-only builds have plot and replay.
+find_package(GIF REQUIRED)
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/src/viz/viewer.html AREQ_VIEWER_HTML)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS src/viz/viewer.html)
+configure_file(src/viz/viewer_template.cc.in
+               ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc @ONLY)
+add_library(areq_viz STATIC
+  src/viz/run_metrics.cc
+  src/viz/curves.cc
+  src/viz/subprocess.cc
+  src/viz/gnuplot_curves.cc
+  src/viz/replay_episodes.cc
+  src/viz/indexed_image.cc
+  src/viz/bitmap_font.cc
+  src/viz/replay_raster.cc
+  src/viz/gif_writer.cc
+  src/viz/replay_gif.cc
+  src/viz/replay_html.cc
+  ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc)
+target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp GIF::GIF areq_options)
+
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)
   # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).
@@ -77,7 +99,8 @@ if(NOT AREQ_ENV_ONLY)
     src/run/metrics_log.cc
     src/run/trainer.cc
     src/run/threads.cc)
-  target_link_libraries(areq_run PUBLIC areq_learn ${CMAKE_DL_LIBS} PRIVATE areq_options)
+  # areq_viz: the trainer refreshes curves.png after each evaluation (viz/gnuplot_curves.h).
+  target_link_libraries(areq_run PUBLIC areq_learn areq_viz ${CMAKE_DL_LIBS} PRIVATE areq_options)
   add_library(areq_learner_bench STATIC
     src/bench/flops.cc
     src/bench/pymarl_qmix.cc
@@ -90,8 +113,11 @@ endif()
 add_executable(areq
   src/app/main.cc
   src/app/cmd_rollout.cc
-  src/app/cmd_bench.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+  src/app/cmd_bench.cc
+  src/app/cmd_plot.cc
+  src/app/cmd_replay.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz CLI11::CLI11
+                                   areq_options)
 if(NOT AREQ_ENV_ONLY)
   target_sources(areq PRIVATE src/app/cmd_train.cc)
   target_link_libraries(areq PRIVATE areq_learner_bench)

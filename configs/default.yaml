@@ -48,6 +48,7 @@ test_nepisode: 32         # greedy test episodes per evaluation (fixed, unseen s
 log_interval: 10000       # env steps between progress lines
 save_interval: 100000     # env steps between checkpoints (0: only the final one)
 save_buffer: false        # include the replay buffer in checkpoints
+plot_curves: true         # redraw curves.png (gnuplot) in the run folder after each evaluation
 results_dir: results
 
 # Threads (DESIGN §6)

@@ -106,6 +106,7 @@ const std::vector<Field>& fields() {
       field("log_interval", &RunConfig::log_interval),
       field("save_interval", &RunConfig::save_interval),
       field("save_buffer", &RunConfig::save_buffer),
+      field("plot_curves", &RunConfig::plot_curves),
       field("results_dir", &RunConfig::results_dir),
       field("torch_threads", &RunConfig::torch_threads),
       field("blas_threads", &RunConfig::blas_threads),

@@ -62,6 +62,7 @@ struct RunConfig {
   int64_t log_interval = 0;
   int64_t save_interval = 0;
   bool save_buffer = false;
+  bool plot_curves = true;  // refresh RUN_DIR/curves.png after each evaluation (gnuplot)
   std::string results_dir;
 
   // Threads.

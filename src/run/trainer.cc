@@ -14,6 +14,7 @@
 
 #include "run/metrics_log.h"
 #include "run/threads.h"
+#include "viz/gnuplot_curves.h"
 
 namespace areq {
 
@@ -195,6 +196,7 @@ RoundSummary Trainer::run() {
   auto log_start = Clock::now();
   RoundSummary last_test;
   double last_test_success = -1;
+  bool plot_curves = config_.plot_curves;
 
   auto evaluate_and_log = [&]() {
     const auto t0 = Clock::now();
@@ -237,6 +239,15 @@ RoundSummary Trainer::run() {
     }
     log.write(row);
     last_test_t_ = t_env_;
+    if (plot_curves) {
+      try {
+        refresh_run_curves(run_dir_);
+      } catch (const std::exception& e) {  // a figure is not worth stopping a run for
+        std::cerr << "areq train: warning: curves.png not drawn (" << e.what()
+                  << "); set plot_curves: false to skip it\n";
+        plot_curves = false;
+      }
+    }
   };
 
   auto progress = [&]() {

@@ -131,6 +131,11 @@ TEST_P(PresetSmoke, LoadsAndTrainsAFewHundredSteps) {
     EXPECT_TRUE(fs::exists(ckpt / f)) << f;
   EXPECT_EQ(latest_checkpoint(dir.string()), ckpt.string());
   EXPECT_TRUE(fs::exists(dir / "replays" / ("test_" + std::to_string(int64_t(t_end)) + ".jsonl")));
+  // curves.png redrawn after the evaluations (plot_curves defaults to true): a PNG file.
+  std::ifstream png(dir / "curves.png", std::ios::binary);
+  char magic[4] = {};
+  png.read(magic, 4);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
   fs::remove_all(dir);
 }
 

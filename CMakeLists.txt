@@ -67,6 +67,7 @@ add_library(areq_viz STATIC
   src/viz/curves.cc
   src/viz/subprocess.cc
   src/viz/gnuplot_curves.cc
+  src/viz/run_summary.cc
   src/viz/replay_episodes.cc
   src/viz/indexed_image.cc
   src/viz/bitmap_font.cc
@@ -115,6 +116,7 @@ add_executable(areq
   src/app/cmd_rollout.cc
   src/app/cmd_bench.cc
   src/app/cmd_plot.cc
+  src/app/cmd_summary.cc
   src/app/cmd_replay.cc)
 target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz CLI11::CLI11
                                    areq_options)

@@ -82,3 +82,29 @@ done
 while [ "$running" -gt 0 ]; do wait -n || failed=1; running=$((running - 1)); done
 [ "$failed" -eq 0 ] || { echo "reproduce_fig3.sh: some runs failed; rerun to retry them" >&2; exit 1; }
 echo "all runs finished in $out"
+
+# The three panels (each drawn from the presets of it that were run) and the summary table.
+runs_of() {  # the finished run folders of the given presets
+  local p d
+  for p in "$@"; do for d in "$out/$p"__seed*; do [ -e "$d/DONE" ] && echo "$d"; done; done
+}
+panel() {  # panel FILE TITLE PRESET... [-- PLOT OPTIONS]
+  local file="$1" title="$2"; shift 2
+  local presets=() extra=()
+  while [ $# -gt 0 ] && [ "$1" != -- ]; do presets+=("$1"); shift; done
+  [ $# -gt 0 ] && shift && extra=("$@")
+  mapfile -t dirs < <(runs_of "${presets[@]}")
+  [ ${#dirs[@]} -gt 0 ] || return 0
+  "$areq" plot "${dirs[@]}" -o "$out/$file" --title "$title" "${extra[@]}" >/dev/null
+  echo "figure: $out/$file"
+}
+panel fig3a_ablation.png "(a) ablation ($scale)" areq areq_wo_atten areq_wo_sgeo
+panel fig3b_utd.png "(b) UTD ($scale)" areq areq_wo_re areq_wo_re_utd1
+qmix_label=()
+[ -n "$(runs_of areq_wo_re)" ] && qmix_label=(--label "areq_wo_re=QMIX (areq_wo_re)")
+panel fig3c_comparison.png "(c) comparison ($scale)" areq qplex areq_wo_re areq_vdn \
+  -- "${qmix_label[@]}"
+mapfile -t all_dirs < <(runs_of "${run_presets[@]}")
+"$areq" summary "${all_dirs[@]}" >"$out/summary.md.tmp" && mv "$out/summary.md.tmp" "$out/summary.md"
+echo "summary: $out/summary.md"
+cat "$out/summary.md"

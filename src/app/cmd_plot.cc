@@ -15,12 +15,14 @@ struct PlotArgs {
   CurvesOptions curves;
   std::vector<std::string> metrics;
   std::vector<std::string> references;
+  std::vector<std::string> labels;
 };
 
 int run_plot(PlotArgs& a) {
   if (!a.metrics.empty()) a.curves.metrics = a.metrics;
   for (const std::string& r : a.references)
     a.curves.references.push_back(parse_reference(r, "test_success_rate"));
+  for (const std::string& l : a.labels) a.curves.labels.push_back(parse_label(l));
   const CurvesFiles files = write_curves(a.curves);
   std::cout << "wrote " << files.image << " (gnuplot script " << files.script << ", data "
             << files.data << ")\n";
@@ -42,6 +44,8 @@ Command add_plot_command(CLI::App& app) {
   sub->add_option("--reference", a->references,
                   "Horizontal line LABEL=VALUE on the test_success_rate panel, or "
                   "METRIC:LABEL=VALUE (repeatable)");
+  sub->add_option("--label", a->labels,
+                  "Legend text of a preset: PRESET=TEXT, e.g. areq_wo_re=QMIX (repeatable)");
   sub->add_option("--title", a->curves.title, "Figure title");
   sub->add_option("--gnuplot", a->curves.gnuplot, "gnuplot program to run")->capture_default_str();
   return [a] { return run_plot(*a); };

@@ -17,6 +17,8 @@ Command add_bench_command(CLI::App& app);
 Command add_plot_command(CLI::App& app);
 // `areq replay`: episode records as an animated GIF or an offline HTML viewer (viz/).
 Command add_replay_command(CLI::App& app);
+// `areq summary`: per-preset final results of run folders (viz/run_summary.h).
+Command add_summary_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   commands["bench"] = areq::add_bench_command(app);
   commands["plot"] = areq::add_plot_command(app);
   commands["replay"] = areq::add_replay_command(app);
+  commands["summary"] = areq::add_summary_command(app);
 #ifdef AREQ_WITH_TORCH
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);

@@ -191,6 +191,13 @@ std::string curves_script(const std::vector<CurvePanel>& panels, const std::stri
   return s.str();
 }
 
+std::pair<std::string, std::string> parse_label(const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0 || eq + 1 == text.size())
+    throw std::invalid_argument("label '" + text + "': expected PRESET=TEXT, e.g. areq_wo_re=QMIX");
+  return {text.substr(0, eq), text.substr(eq + 1)};
+}
+
 CurvesFiles write_curves(const CurvesOptions& o) {
   if (o.run_dirs.empty()) throw std::invalid_argument("no run folders to plot");
   if (o.metrics.empty()) throw std::invalid_argument("no metrics to plot");
@@ -207,6 +214,14 @@ CurvesFiles write_curves(const CurvesOptions& o) {
     for (const CurvePanel& p : panels)
       if (p.metric == m) throw std::invalid_argument("metric '" + m + "' is given twice");
     panels.push_back(CurvePanel{m, group_curves(runs, m), {}});
+  }
+  for (const auto& [preset, label] : o.labels) {
+    bool found = false;
+    for (CurvePanel& p : panels)
+      for (CurveGroup& g : p.groups)
+        if (g.preset == preset) g.preset = label, found = true;
+    if (!found)
+      throw std::invalid_argument("label for preset '" + preset + "', which none of the runs has");
   }
   for (const Reference& r : o.references) {
     bool placed = false;

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "viz/curves.h"
@@ -28,8 +29,13 @@ Reference parse_reference(const std::string& text, const std::string& default_me
 // The metrics plotted when none are given: the paper's two panels.
 const std::vector<std::string>& default_curve_metrics();
 
+// Parses "preset=label" (how the legend names a preset). Throws std::invalid_argument naming the
+// text and the expected form.
+std::pair<std::string, std::string> parse_label(const std::string& text);
+
 struct CurvesOptions {
   std::vector<std::string> run_dirs;
+  std::vector<std::pair<std::string, std::string>> labels;  // preset -> legend text
   std::vector<std::string> metrics = default_curve_metrics();
   std::string out = "curves.png";  // .png or .svg
   std::vector<Reference> references;

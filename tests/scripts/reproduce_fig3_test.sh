@@ -21,6 +21,15 @@ done
 [ "$(tail -n +2 "$out/areq_wo_re_utd1__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = \
   "0 400 800 1200 1600 " ] || fail "utd1 t_env column"
 
+# Panels with the presets that ran (a: areq; b: areq and the UTD-1 run; c: areq), the summary.
+for fig in fig3a_ablation.png fig3b_utd.png fig3c_comparison.png; do
+  [ "$(head -c 4 "$out/$fig" | tail -c 3)" = PNG ] || fail "$fig is not a PNG"
+done
+grep -q '"(b) UTD (smoke)"' "$out/fig3b_utd.gp" || fail "panel b has no title"
+grep -q 'areq_wo_re_utd1 (1 run)' "$out/fig3b_utd.gp" || fail "panel b lacks the UTD-1 run"
+grep -q '^| areq | 1 | 800 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
+grep -q '^| areq_wo_re_utd1 | 1 | 1600 |' "$out/summary.md" || fail "summary lacks the UTD-1 run"
+
 "${sweep[@]}" >"$out/second.txt"
 [ "$(grep -c '^done already' "$out/second.txt")" = 2 ] || fail "second call re-ran: $(cat "$out/second.txt")"
 

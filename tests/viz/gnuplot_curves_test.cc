@@ -162,6 +162,26 @@ TEST(GnuplotCurves, WritesAnSvgWithTheLegendLabels) {
   EXPECT_TRUE(contains(viz_test::read_text(dir / "fig.gp"), "set terminal svg size 1720,440"));
 }
 
+TEST(GnuplotCurves, LabelsRenameAPresetInTheLegend) {
+  const fs::path dir = viz_test::temp_dir();
+  CurvesOptions o = three_runs(dir / "fig.svg");
+  o.labels = {parse_label("qmix_rnn=QMIX (paper)")};
+  write_curves(o);
+  const std::string svg = viz_test::read_text(dir / "fig.svg");
+  EXPECT_TRUE(contains(svg, "QMIX (paper) (1 run)"));
+  EXPECT_FALSE(contains(svg, "qmix_rnn (1 run)"));
+  EXPECT_TRUE(contains(svg, "areq (2 runs)"));
+  o.labels = {parse_label("qplex=QPLEX")};
+  try {
+    write_curves(o);
+    FAIL() << "a label for a preset no run has was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "'qplex'")) << e.what();
+  }
+  for (const char* bad : {"qmix", "=QMIX", "qmix="})
+    EXPECT_THROW(parse_label(bad), std::invalid_argument) << bad;
+}
+
 TEST(GnuplotCurves, GnuplotMissingOrFailingIsAClearErrorAndLeavesNoFiles) {
   const fs::path dir = viz_test::temp_dir();
   CurvesOptions o = three_runs(dir / "curves.png");

@@ -1,0 +1,32 @@
+// `areq summary` (issue 4 "figure-3 reproduction", docs/results.md): one row per preset over its
+// runs (seeds) — the final evaluation's test success rate and goals found (mean ± std across
+// runs), the env steps at which each run first reached a success threshold (0.9 by default), and
+// the wall time — as a Markdown table or JSON lines.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "viz/run_metrics.h"
+
+namespace areq {
+
+struct PresetSummary {
+  std::string preset;
+  int runs = 0;
+  double final_t_env_mean = 0;
+  double success_mean = 0, success_std = 0;  // final evaluation; std: population, 0 for one run
+  double goals_mean = 0, goals_std = 0;
+  int reached = 0;               // runs whose test success ever reached the threshold
+  double first_reach_mean = -1;  // mean env steps to the first such evaluation (-1: none)
+  double wall_time_mean_s = -1;  // last row's wall_time_s (-1: column missing)
+};
+
+// Groups `runs` by preset (in order of first appearance). Throws std::invalid_argument naming the
+// run when it has no rows or lacks test_success_rate / test_goals_found_mean.
+std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, double threshold);
+
+std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold);
+std::string summary_json_lines(const std::vector<PresetSummary>& rows, double threshold);
+
+}  // namespace areq

@@ -98,6 +98,12 @@ if(NOT AREQ_ENV_ONLY)
 endif()
 set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
+# python/: the `areq` Python package (DESIGN §7, docs/python.md). AUTO builds it when Python 3
+# (interpreter, headers, NumPy) and pybind11 are found; ON requires them.
+set(AREQ_PYTHON AUTO CACHE STRING "Build the Python package areq: AUTO, ON or OFF")
+set_property(CACHE AREQ_PYTHON PROPERTY STRINGS AUTO ON OFF)
+add_subdirectory(src/python)
+
 if(AREQ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)

@@ -1,0 +1,238 @@
+"""areq.EnvPool from Python (issue 6, DESIGN §2 EnvPool, §7): shapes and dtypes, NumPy views on
+the pool's own buffers (no copies), copy=True, values equal to the single-env API, the auto-reset
+rule, thread-count independence, the `active` mask and the GIL released while C++ steps."""
+
+import gc
+import threading
+import time
+
+import numpy as np
+import pytest
+
+import areq
+
+OBS_KEYS = ["local_map", "local_goals", "local_goals_count", "goal_dist"]
+INFO_KEYS = ["state", "is_first", "episode_step", "goals_collected", "collisions", "episode_index"]
+
+
+def all_arrays(result):
+    """Every array of a reset() or step() result, by name."""
+    if len(result) == 2:
+        obs, info = result
+        flat = {}
+    else:
+        obs, reward, terminated, truncated, info = result
+        flat = {"reward": reward, "terminated": terminated, "truncated": truncated}
+    flat.update(obs)
+    flat.update(info)
+    return flat
+
+
+def random_actions(rng, pool):
+    return rng.integers(0, 5, size=(pool.num_envs, pool.n_agents), dtype=np.int32)
+
+
+def test_shapes_and_dtypes():
+    pool = areq.EnvPool("default", num_envs=5, num_threads=2, seed=1)
+    B, n, f, K = 5, 4, 11, 16
+    expected = {
+        "local_map": ((B, n, 2, f, f), np.float32),
+        "local_goals": ((B, n, K, 2), np.float32),
+        "local_goals_count": ((B, n), np.int32),
+        "goal_dist": ((B, n, 8), np.float32),
+        "state": ((B, n * 10 + n * 3 * f * f), np.float32),
+        "reward": ((B,), np.float32),
+        "terminated": ((B,), np.bool_),
+        "truncated": ((B,), np.bool_),
+        "is_first": ((B,), np.bool_),
+        "episode_step": ((B,), np.int32),
+        "goals_collected": ((B,), np.int32),
+        "collisions": ((B,), np.int32),
+        "episode_index": ((B,), np.int64),
+    }
+    obs, info = pool.reset()
+    assert sorted(obs) == sorted(OBS_KEYS) and sorted(info) == sorted(INFO_KEYS)
+    got = all_arrays(pool.step(np.zeros((B, n), np.int32)))
+    assert sorted(got) == sorted(expected)
+    for key, (shape, dtype) in expected.items():
+        assert got[key].shape == shape, key
+        assert got[key].dtype == dtype, key
+        assert got[key].flags.c_contiguous, key
+    assert pool.state().shape == (B, pool.spec["state_size"]) == (B, 1492)
+    space = pool.single_observation_space
+    for key in OBS_KEYS:
+        assert space[key].shape == got[key].shape[2:]
+        assert space[key].dtype == got[key].dtype
+        assert np.all(got[key] >= space[key].low) and np.all(got[key] <= space[key].high), key
+    assert pool.state_space.shape == got["state"].shape[1:]
+
+
+def test_results_are_views_on_the_pools_buffers():
+    pool = areq.EnvPool("default", num_envs=3, num_threads=1, seed=2)
+    rng = np.random.default_rng(0)
+    first = all_arrays(pool.reset())
+    before = {k: v.copy() for k, v in first.items()}
+    second = all_arrays(pool.step(random_actions(rng, pool)))
+    third = all_arrays(pool.step(random_actions(rng, pool)))
+    for key, view in second.items():
+        # The same array object over the same memory, every call.
+        assert third[key] is view and (key not in first or first[key] is view), key
+        assert np.shares_memory(view, third[key]), key
+        assert not view.flags.writeable and not view.flags.owndata, key
+    # The reset's result followed the steps: its contents are the new ones.
+    assert not np.array_equal(before["local_map"], first["local_map"])
+    assert np.array_equal(before["is_first"], np.ones(3, bool))
+    assert not first["is_first"].any()
+    assert pool.state() is first["state"]
+    with pytest.raises(ValueError, match="read-only"):
+        second["reward"][0] = 1.0
+    # All views sit on one owner object (the pool's buffers), not on copies.
+    owners = {id(v.base) for v in third.values()}
+    assert len(owners) == 1
+
+
+def test_copy_true_returns_fresh_arrays():
+    pool = areq.EnvPool("default", num_envs=3, num_threads=1, seed=2)
+    rng = np.random.default_rng(0)
+    pool.reset()
+    views = all_arrays(pool.step(random_actions(rng, pool)))
+    copies = all_arrays(pool.step(random_actions(rng, pool), copy=True))
+    for key, c in copies.items():
+        assert not np.shares_memory(c, views[key]), key
+        assert c.flags.writeable and c.flags.owndata, key
+        np.testing.assert_array_equal(c, views[key], err_msg=key)
+    kept = {k: v.copy() for k, v in copies.items()}
+    pool.step(random_actions(rng, pool))
+    for key, c in copies.items():
+        np.testing.assert_array_equal(c, kept[key], err_msg=key)
+    assert not np.shares_memory(pool.state(copy=True), pool.state())
+    obs, info = pool.reset(copy=True)
+    assert not np.shares_memory(obs["local_map"], views["local_map"])
+
+
+def test_views_outlive_the_pool_object():
+    pool = areq.EnvPool("small", num_envs=2, num_threads=2, seed=3)
+    obs, _ = pool.reset()
+    view = obs["local_map"]
+    expected = view.copy()
+    del pool, obs
+    gc.collect()
+    np.testing.assert_array_equal(view, expected)
+
+
+def test_values_match_the_single_env_api_with_auto_reset():
+    """Env j of the pool plays derive_seed(seed, j, e) for e = 0, 1, ...: a GapEnv given that
+    episode seed and the same actions produces the same observations, state, rewards and flags;
+    on the step after an episode ends the pool reports the next episode's first observation,
+    reward 0, both flags False and is_first True (its actions are ignored)."""
+    seed, B = 11, 3
+    pool = areq.EnvPool("default", num_envs=B, num_threads=2, seed=seed, episode_limit=20)
+    singles = [areq.GapEnv("default", episode_limit=20) for _ in range(B)]
+    episode = [0] * B
+    rng = np.random.default_rng(5)
+
+    def check_env(j, result, obs_single, reward=0.0, terminated=False, truncated=False):
+        obs, rewards, terms, truncs, info = result
+        for i, name in enumerate(singles[j].possible_agents):
+            for key in OBS_KEYS:
+                np.testing.assert_array_equal(obs[key][j, i], obs_single[name][key],
+                                              err_msg=f"env {j} {name} {key}")
+        np.testing.assert_array_equal(info["state"][j], singles[j].state())
+        assert rewards[j] == reward and terms[j] == terminated and truncs[j] == truncated
+        assert info["episode_index"][j] == episode[j]
+        assert info["episode_step"][j] == singles[j].t
+
+    obs_pool, info = pool.reset()
+    for j in range(B):
+        obs_single, _ = singles[j].reset(options={"episode_seed": areq.derive_seed(seed, j, 0)})
+        check_env(j, (obs_pool, np.zeros(B), np.zeros(B, bool), np.zeros(B, bool), info),
+                  obs_single)
+    ended = 0
+    for _ in range(70):  # several episodes of 20 steps per env
+        actions = random_actions(rng, pool)
+        result = pool.step(actions)
+        for j in range(B):
+            single = singles[j]
+            if not single.agents:  # the last step ended its episode: this step starts the next
+                episode[j] += 1
+                obs_single, _ = single.reset(
+                    options={"episode_seed": areq.derive_seed(seed, j, episode[j])})
+                assert result[4]["is_first"][j]
+                check_env(j, result, obs_single)
+                ended += 1
+            else:
+                names = single.possible_agents
+                obs_single, rewards, terms, truncs, infos = single.step(
+                    {a: int(actions[j, i]) for i, a in enumerate(names)})
+                assert not result[4]["is_first"][j]
+                assert result[4]["collisions"][j] == infos[names[0]]["collisions"]
+                assert result[4]["goals_collected"][j] == infos[names[0]]["goals_collected"]
+                check_env(j, result, obs_single, rewards[names[0]], terms[names[0]],
+                          truncs[names[0]])
+    assert ended >= 2 * B
+
+
+def test_results_do_not_depend_on_the_thread_count():
+    rng = np.random.default_rng(9)
+    pools = [areq.EnvPool("small", num_envs=7, num_threads=t, seed=21) for t in (1, 2)]
+    results = [all_arrays(p.reset(copy=True)) for p in pools]
+    for _ in range(60):
+        actions = rng.integers(0, 5, size=(7, 2), dtype=np.int32)
+        results = [all_arrays(p.step(actions)) for p in pools]
+        for key in results[0]:
+            np.testing.assert_array_equal(results[0][key], results[1][key], err_msg=key)
+
+
+def test_inactive_envs_are_left_as_they_are():
+    pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=8)
+    rng = np.random.default_rng(1)
+    pool.reset()
+    pool.step(random_actions(rng, pool))
+    before = all_arrays(pool.step(random_actions(rng, pool), copy=True))
+    active = np.array([True, False, True, False])
+    after = all_arrays(pool.step(random_actions(rng, pool), active=active, copy=True))
+    for key in before:
+        np.testing.assert_array_equal(after[key][~active], before[key][~active], err_msg=key)
+    np.testing.assert_array_equal(after["episode_step"][active], before["episode_step"][active] + 1)
+
+
+def test_integer_actions_of_other_dtypes_are_accepted():
+    rng = np.random.default_rng(3)
+    actions = rng.integers(0, 5, size=(4, 4))
+    results = []
+    for dtype, layout in [(np.int32, "C"), (np.int64, "C"), (np.uint8, "C"), (np.int32, "F")]:
+        pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=4)
+        pool.reset()
+        results.append(all_arrays(pool.step(np.asarray(actions, dtype=dtype, order=layout),
+                                            copy=True)))
+    pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=4)
+    pool.reset()
+    results.append(all_arrays(pool.step(actions.tolist(), copy=True)))
+    for r in results[1:]:
+        for key in r:
+            np.testing.assert_array_equal(r[key], results[0][key], err_msg=key)
+
+
+def test_the_gil_is_released_while_cpp_steps():
+    """While one thread is inside C++ stepping the pool, another thread runs Python and reaches
+    the pool's busy check. With the GIL held during the step, it never could: the busy flag is
+    only set between releasing and retaking the GIL."""
+    pool = areq.EnvPool("huge", num_envs=2, num_threads=1, seed=0)
+    pool.reset()
+    actions = np.zeros((2, pool.n_agents), np.int32)
+    busy = {"a": 0, "b": 0}
+    stop = time.perf_counter() + 3.0
+
+    def hammer(who):
+        while time.perf_counter() < stop and busy["a"] + busy["b"] < 5:
+            try:
+                pool.step(actions)
+            except RuntimeError as e:
+                assert "busy in another thread" in str(e)
+                busy[who] += 1
+
+    other = threading.Thread(target=hammer, args=("b",))
+    other.start()
+    hammer("a")
+    other.join()
+    assert busy["a"] + busy["b"] >= 1

@@ -1,13 +1,14 @@
 #!/usr/bin/env bash
 # The whole test suite, from a clean clone: installs the Debian packages, builds, runs every test
-# with ctest, then rebuilds the environment and config tests under AddressSanitizer +
-# UndefinedBehaviorSanitizer and runs them again.
+# with ctest (the Python package's pytest suites too, label `python`), then rebuilds the
+# environment and config tests under AddressSanitizer + UndefinedBehaviorSanitizer and runs them
+# again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
 
 echo "== build (Release) =="
-scripts/build.sh build
+scripts/build.sh build -DAREQ_PYTHON=ON  # ON: a missing Python toolchain fails here, not silently
 echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 

@@ -5,7 +5,8 @@ Both sides do the same work: a pool of `--envs` envs stepped with random actions
 pre-drawn table of 257 joint actions, next-step auto-reset, resets included in the time, and
 only transitions counted (steps that start a new episode are not). For each (scenario, threads)
 the C++ benchmark (a subprocess, `--no-naive`) and the Python loop run in turns, `--repeats`
-times, so that a slow spell of a shared machine hits both; the medians are reported.
+times, so that a slow spell of a shared machine hits both; the medians are reported, and the
+median of the per-turn ratios (each Python run over the C++ run just before it).
 """
 
 import argparse
@@ -106,16 +107,22 @@ def main(argv=None) -> int:
                 row["cpp_agent_steps_per_s"] = statistics.median(cpp_rates)
                 row["cpp_runs"] = [round(r) for r in cpp_rates]
                 row["python_vs_cpp"] = row["python_agent_steps_per_s"] / row["cpp_agent_steps_per_s"]
+                # Each Python run against the C++ run just before it: robust to slow drifts in
+                # the machine's load.
+                row["python_vs_cpp_pairs_median"] = statistics.median(
+                    p / c for p, c in zip(py_rates, cpp_rates))
             row["loadavg_1m"] = os.getloadavg()[0]
             print(json.dumps(row), flush=True)
             rows.append(row)
 
-    print(f"\n{'scenario':<10} {'threads':>7} {'envs':>5} {'python':>12} {'C++':>12} {'py/C++':>7}")
+    print(f"\n{'scenario':<10} {'threads':>7} {'envs':>5} {'python':>12} {'C++':>12} "
+          f"{'py/C++':>7} {'pairs':>7}")
     for r in rows:
         cpp = f"{r['cpp_agent_steps_per_s']:,.0f}" if "cpp_agent_steps_per_s" in r else "-"
         ratio = f"{r['python_vs_cpp']:.3f}" if "python_vs_cpp" in r else "-"
+        pairs = f"{r['python_vs_cpp_pairs_median']:.3f}" if "python_vs_cpp" in r else "-"
         print(f"{r['scenario']:<10} {r['threads']:>7} {r['envs']:>5} "
-              f"{r['python_agent_steps_per_s']:>12,.0f} {cpp:>12} {ratio:>7}")
+              f"{r['python_agent_steps_per_s']:>12,.0f} {cpp:>12} {ratio:>7} {pairs:>7}")
     return 0
 
 

@@ -1,6 +1,7 @@
 # The Python package's pytest suites (tests/python/test_*.py, one ctest entry per file, label
-# `python`) and the random-policy example, run with the interpreter the module was built for,
-# against this build's package (BUILD/python), `areq` binary and build folder.
+# `python`), the random-policy example and a smoke run of areq.bench, run with the interpreter
+# the module was built for, against this build's package (BUILD/python), `areq` binary and
+# build folder.
 set(python_test_env
   PYTHONPATH=${CMAKE_BINARY_DIR}/python
   AREQ_BIN=$<TARGET_FILE:areq>
@@ -21,3 +22,12 @@ add_test(NAME python.example_random_policy
 set_tests_properties(python.example_random_policy PROPERTIES
   LABELS python ENVIRONMENT "${python_test_env}"
   PASS_REGULAR_EXPRESSION "pool: [0-9]+ episodes finished")
+
+# The benchmark's plumbing (not its figures): one short turn of C++ and Python.
+add_test(NAME python.bench_smoke
+         COMMAND ${AREQ_PYTHON_EXECUTABLE} -m areq.bench --scenario small --threads 1
+                 --seconds 0.1 --repeats 1
+         WORKING_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+set_tests_properties(python.bench_smoke PROPERTIES
+  LABELS python ENVIRONMENT "${python_test_env}"
+  PASS_REGULAR_EXPRESSION "\"python_vs_cpp\": [0-9.]+")

@@ -8,10 +8,12 @@
 #include <pybind11/stl.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <limits>
 #include <memory>
 #include <mutex>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -96,7 +98,7 @@ py::list cells_list(const std::vector<Cell>& cells) {
   return out;
 }
 
-// A fresh array holding a copy of `size` elements at `data`.
+// A fresh array of `shape`, filled with a copy of the elements at `data`.
 template <typename T>
 py::array copy_array(const T* data, std::vector<py::ssize_t> shape) {
   py::array_t<T> out(shape);

@@ -55,6 +55,16 @@ add_library(areq_bench STATIC
   src/bench/env_bench.cc)
 target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
 
+# plan/: the reference solvers (centralized planner, greedy heuristic; issue 5), no LibTorch.
+add_library(areq_plan STATIC
+  src/plan/distance_table.cc
+  src/plan/assignment.cc
+  src/plan/space_time_astar.cc
+  src/plan/planner.cc
+  src/plan/greedy.cc
+  src/plan/solver.cc)
+target_link_libraries(areq_plan PUBLIC areq_env PRIVATE areq_options)
+
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)
   # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).
@@ -89,8 +99,10 @@ endif()
 add_executable(areq
   src/app/main.cc
   src/app/cmd_rollout.cc
-  src/app/cmd_bench.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench CLI11::CLI11 areq_options)
+  src/app/cmd_bench.cc
+  src/app/cmd_plan.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_plan CLI11::CLI11
+                                   areq_options)
 if(NOT AREQ_ENV_ONLY)
   target_sources(areq PRIVATE src/app/cmd_train.cc)
   target_link_libraries(areq PRIVATE areq_learner_bench)

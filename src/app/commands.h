@@ -13,6 +13,8 @@ using Command = std::function<int()>;
 Command add_rollout_command(CLI::App& app);
 // `areq bench env`: env-step throughput of the fast path and of the naive reference.
 Command add_bench_command(CLI::App& app);
+// `areq plan`: the reference solvers (centralized planner, greedy heuristic) on the test episodes.
+Command add_plan_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);

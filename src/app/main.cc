@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   std::map<std::string, areq::Command> commands;
   commands["rollout"] = areq::add_rollout_command(app);
   commands["bench"] = areq::add_bench_command(app);
+  commands["plan"] = areq::add_plan_command(app);
 #ifdef AREQ_WITH_TORCH
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);

@@ -32,6 +32,7 @@ struct PlanOptions {
   std::string record;
   int max_orders = 16;
   int exact_max_goals = 12;
+  int lns_iterations = 30;
   bool verbose = false;
 };
 
@@ -73,6 +74,7 @@ int run_plan(const PlanOptions& opt) {
                       " and no --episodes: nothing to play, expected --episodes N with N >= 1");
   run.planner.max_orders = opt.max_orders;
   run.planner.assignment.exact_max_goals = opt.exact_max_goals;
+  run.planner.assignment.lns_iterations = opt.lns_iterations;
 
   std::vector<EpisodeRecord> records;
   const std::vector<SolvedEpisode> eps =
@@ -83,7 +85,7 @@ int run_plan(const PlanOptions& opt) {
     writer.close();
   }
 
-  std::vector<double> ret, goals, success, length, collisions, solve_ms, makespan, bound;
+  std::vector<double> ret, goals, success, length, collisions, solve_ms, makespan, bound, lower;
   int exact = 0, optimal = 0, replans = 0;
   for (size_t j = 0; j < eps.size(); ++j) {
     const SolvedEpisode& e = eps[j];
@@ -95,8 +97,9 @@ int run_plan(const PlanOptions& opt) {
     solve_ms.push_back(e.solve_ms);
     if (e.makespan >= 0) makespan.push_back(e.makespan);
     if (e.tour_bound >= 0) bound.push_back(e.tour_bound);
+    if (e.lower_bound >= 0) lower.push_back(e.lower_bound);
     exact += e.bound_exact;
-    optimal += e.bound_exact && e.makespan == e.tour_bound;
+    optimal += e.makespan >= 0 && e.makespan == e.lower_bound;
     replans += e.replans;
     if (opt.verbose) {
       std::cerr << nlohmann::json({{"episode", j},
@@ -108,8 +111,10 @@ int run_plan(const PlanOptions& opt) {
                                    {"return", e.episode_return},
                                    {"makespan", e.makespan},
                                    {"tour_bound", e.tour_bound},
+                                   {"lower_bound", e.lower_bound},
                                    {"bound_exact", e.bound_exact},
                                    {"orders_tried", e.orders_tried},
+                                   {"tours", e.tours},
                                    {"replans", e.replans},
                                    {"solve_ms", e.solve_ms}})
                        .dump()
@@ -137,6 +142,7 @@ int run_plan(const PlanOptions& opt) {
        solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end())}};
   if (run.solver == SolverKind::kPlanner) {
     out["tour_bound_mean"] = mean(bound);
+    out["lower_bound_mean"] = mean(lower);
     out["bound_exact_rate"] = exact / n;
     out["optimal_rate"] = optimal / n;  // makespan equals a proven lower bound
     out["replans"] = replans;
@@ -173,6 +179,10 @@ Command add_plan_command(CLI::App& app) {
                   "Planner: exact assignment up to this many goals (else insertion + local search)")
       ->capture_default_str()
       ->check(CLI::Range(0, 16));
+  sub->add_option("--lns-iterations", opt->lns_iterations,
+                  "Planner: large-neighbourhood rounds of the heuristic assignment")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000000));
   sub->add_flag("--verbose", opt->verbose, "One JSON line per episode on stderr");
   return [opt] { return run_plan(*opt); };
 }

@@ -5,6 +5,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "env/rng.h"
+
 namespace areq {
 
 namespace {
@@ -190,112 +192,133 @@ int32_t reorder_tour_exactly(const TourCosts& c, int agent, std::vector<int>& go
 
 namespace {
 
+// The heuristic's objective, compared lexicographically: the makespan, how many tours are that
+// long (so that shortening one of several longest tours counts as progress), the total length.
+struct Objective {
+  int32_t makespan = 0;
+  int at_makespan = 0;
+  int64_t total = 0;
+  bool operator<(const Objective& o) const {
+    if (makespan != o.makespan) return makespan < o.makespan;
+    if (at_makespan != o.at_makespan) return at_makespan < o.at_makespan;
+    return total < o.total;
+  }
+  bool operator<=(const Objective& o) const { return !(o < *this); }
+};
+
 // Tours under local search: costs kept in step with the tours.
 class TourState {
  public:
-  TourState(const TourCosts& c) : c_(c), tours_(c.n_agents), cost_(c.n_agents, 0) {}
+  explicit TourState(const TourCosts& c) : tours_(c.n_agents), cost_(c.n_agents, 0), cp_(&c) {}
 
-  const TourCosts& c_;
-  std::vector<std::vector<int>> tours_;
-  std::vector<int32_t> cost_;
+  const TourCosts& c() const { return *cp_; }
 
   // Change in agent a's tour length when goal j is inserted before position p.
   int32_t insert_delta(int a, int j, size_t p) const {
     const auto& t = tours_[a];
     const int prev = p > 0 ? t[p - 1] : -1;
-    int32_t d = hop(c_, a, prev, j);
-    if (p < t.size()) d += c_.leg(j, t[p]) - hop(c_, a, prev, t[p]);
+    int32_t d = hop(c(), a, prev, j);
+    if (p < t.size()) d += c().leg(j, t[p]) - hop(c(), a, prev, t[p]);
     return d;
   }
   // Change in agent a's tour length when the goal at position q is removed.
   int32_t remove_delta(int a, size_t q) const {
     const auto& t = tours_[a];
     const int prev = q > 0 ? t[q - 1] : -1;
-    int32_t d = -hop(c_, a, prev, t[q]);
-    if (q + 1 < t.size()) d += hop(c_, a, prev, t[q + 1]) - c_.leg(t[q], t[q + 1]);
+    int32_t d = -hop(c(), a, prev, t[q]);
+    if (q + 1 < t.size()) d += hop(c(), a, prev, t[q + 1]) - c().leg(t[q], t[q + 1]);
     return d;
   }
   // Change when the goal at position q of agent a's tour is replaced by goal j.
   int32_t replace_delta(int a, size_t q, int j) const {
     const auto& t = tours_[a];
     const int prev = q > 0 ? t[q - 1] : -1;
-    int32_t d = hop(c_, a, prev, j) - hop(c_, a, prev, t[q]);
-    if (q + 1 < t.size()) d += c_.leg(j, t[q + 1]) - c_.leg(t[q], t[q + 1]);
+    int32_t d = hop(c(), a, prev, j) - hop(c(), a, prev, t[q]);
+    if (q + 1 < t.size()) d += c().leg(j, t[q + 1]) - c().leg(t[q], t[q + 1]);
     return d;
   }
-  // (makespan, total) if agents a and b (b may equal a or be -1) had the given costs.
-  std::pair<int32_t, int64_t> objective_with(int a, int32_t ca, int b, int32_t cb) const {
-    int32_t m = 0;
-    int64_t total = 0;
-    for (int i = 0; i < c_.n_agents; ++i) {
+  // The objective if agents a and b (either may be -1) had costs ca and cb.
+  Objective objective_with(int a, int32_t ca, int b, int32_t cb) const {
+    Objective o;
+    for (int i = 0; i < c().n_agents; ++i) {
       const int32_t ci = i == a ? ca : i == b ? cb : cost_[i];
-      m = std::max(m, ci);
-      total += ci;
+      if (ci > o.makespan) {
+        o.makespan = ci;
+        o.at_makespan = 1;
+      } else if (ci == o.makespan) {
+        ++o.at_makespan;
+      }
+      o.total += ci;
     }
-    return {m, total};
+    return o;
   }
-  std::pair<int32_t, int64_t> objective() const { return objective_with(-1, 0, -1, 0); }
+  Objective objective() const { return objective_with(-1, 0, -1, 0); }
+  void reorder(int a) { cost_[a] = reorder_tour_exactly(c(), a, tours_[a]); }
+
+  std::vector<std::vector<int>> tours_;
+  std::vector<int32_t> cost_;
+
+ private:
+  const TourCosts* cp_;
 };
 
-// Greedy min-max insertion: repeatedly insert the goal whose best insertion keeps the makespan
-// lowest (then adds the least length).
-void insert_greedily(TourState& s, int n_goals) {
-  std::vector<uint8_t> placed(static_cast<size_t>(n_goals), 0);
+// Greedy min-max insertion of `goals`: repeatedly insert the goal whose best insertion keeps
+// the makespan lowest (then adds the least length).
+void insert_greedily(TourState& s, std::vector<int> goals) {
   int32_t makespan = 0;
-  for (int round = 0; round < n_goals; ++round) {
-    int best_j = -1, best_a = -1;
+  for (int32_t c : s.cost_) makespan = std::max(makespan, c);
+  while (!goals.empty()) {
+    size_t best_i = 0;
+    int best_a = -1;
     size_t best_p = 0;
     std::pair<int32_t, int32_t> best_key{kInfCost + 1, kInfCost + 1};
-    for (int j = 0; j < n_goals; ++j) {
-      if (placed[j]) continue;
-      for (int a = 0; a < s.c_.n_agents; ++a)
+    for (size_t i = 0; i < goals.size(); ++i) {
+      for (int a = 0; a < s.c().n_agents; ++a)
         for (size_t p = 0; p <= s.tours_[a].size(); ++p) {
-          const int32_t d = s.insert_delta(a, j, p);
+          const int32_t d = s.insert_delta(a, goals[i], p);
           const std::pair<int32_t, int32_t> key{std::max(makespan, s.cost_[a] + d), d};
-          if (key < best_key) best_key = key, best_j = j, best_a = a, best_p = p;
+          if (key < best_key) best_key = key, best_i = i, best_a = a, best_p = p;
         }
     }
-    s.tours_[best_a].insert(s.tours_[best_a].begin() + best_p, best_j);
+    s.tours_[best_a].insert(s.tours_[best_a].begin() + best_p, goals[best_i]);
     s.cost_[best_a] += best_key.second;
     makespan = std::max(makespan, s.cost_[best_a]);
-    placed[best_j] = 1;
+    goals.erase(goals.begin() + best_i);
   }
 }
 
 // One pass of relocate and swap moves, first improvement; true when something improved.
 bool improve_once(TourState& s) {
   bool improved = false;
-  const int n = s.c_.n_agents;
-  auto current = s.objective();
-  auto reorder = [&](int a) { s.cost_[a] = reorder_tour_exactly(s.c_, a, s.tours_[a]); };
-  // Relocate goal at (a, q) to (b, p).
+  const int n = s.c().n_agents;
+  Objective current = s.objective();
+  // Relocate the goal at (a, q) to before position p of b's tour.
   for (int a = 0; a < n; ++a) {
     for (size_t q = 0; q < s.tours_[a].size(); ++q) {
       const int j = s.tours_[a][q];
-      const int32_t ra = s.remove_delta(a, q);
-      for (int b = 0; b < n; ++b) {
+      const int32_t ca = s.cost_[a] + s.remove_delta(a, q);
+      bool moved = false;
+      for (int b = 0; b < n && !moved; ++b) {
         if (b == a) continue;
         for (size_t p = 0; p <= s.tours_[b].size(); ++p) {
           const int32_t cb = s.cost_[b] + s.insert_delta(b, j, p);
-          const auto obj = s.objective_with(a, s.cost_[a] + ra, b, cb);
-          if (obj < current) {
+          if (s.objective_with(a, ca, b, cb) < current) {
             s.tours_[a].erase(s.tours_[a].begin() + q);
             s.tours_[b].insert(s.tours_[b].begin() + p, j);
-            s.cost_[a] += ra;
+            s.cost_[a] = ca;
             s.cost_[b] = cb;
-            reorder(a);
-            reorder(b);
+            s.reorder(a);
+            s.reorder(b);
             current = s.objective();
-            improved = true;
-            goto next_goal;
+            improved = moved = true;
+            break;
           }
         }
       }
-    next_goal:
-      if (q >= s.tours_[a].size()) break;
+      if (moved) --q;  // position q now holds the next goal (size_t wraps back to 0 fine)
     }
   }
-  // Swap goal at (a, q) with goal at (b, r).
+  // Swap the goal at (a, q) with the goal at (b, r).
   for (int a = 0; a < n; ++a)
     for (int b = a + 1; b < n; ++b)
       for (size_t q = 0; q < s.tours_[a].size(); ++q)
@@ -303,14 +326,13 @@ bool improve_once(TourState& s) {
           const int ja = s.tours_[a][q], jb = s.tours_[b][r];
           const int32_t ca = s.cost_[a] + s.replace_delta(a, q, jb);
           const int32_t cb = s.cost_[b] + s.replace_delta(b, r, ja);
-          const auto obj = s.objective_with(a, ca, b, cb);
-          if (obj < current) {
+          if (s.objective_with(a, ca, b, cb) < current) {
             s.tours_[a][q] = jb;
             s.tours_[b][r] = ja;
             s.cost_[a] = ca;
             s.cost_[b] = cb;
-            reorder(a);
-            reorder(b);
+            s.reorder(a);
+            s.reorder(b);
             current = s.objective();
             improved = true;
           }
@@ -318,18 +340,161 @@ bool improve_once(TourState& s) {
   return improved;
 }
 
+// How close agent b's tour comes to agent a's (starts and goals), in BFS steps.
+int32_t tour_gap(const TourState& s, int a, int b) {
+  const TourCosts& c = s.c();
+  int32_t d = kInfCost;
+  for (int j : s.tours_[b]) d = std::min(d, c.from_start(a, j));
+  for (int i : s.tours_[a]) {
+    d = std::min(d, c.from_start(b, i));
+    for (int j : s.tours_[b]) d = std::min(d, c.leg(i, j));
+  }
+  return d;
+}
+
+// Replaces the tours of `group` by the exact optimum of their pooled goals (assign_exact).
+// Returns the candidate state.
+TourState resolve_exactly(const TourState& s, const std::vector<int>& group) {
+  const TourCosts& c = s.c();
+  std::vector<int> pool;
+  for (int b : group) pool.insert(pool.end(), s.tours_[b].begin(), s.tours_[b].end());
+  TourCosts sub;
+  sub.n_agents = static_cast<int>(group.size());
+  sub.n_goals = static_cast<int>(pool.size());
+  for (int b : group)
+    for (int j : pool) sub.start.push_back(c.from_start(b, j));
+  for (int i : pool)
+    for (int j : pool) sub.between.push_back(c.leg(i, j));
+  const Assignment solved = assign_exact(sub);
+  TourState cand = s;
+  for (size_t k = 0; k < group.size(); ++k) {
+    cand.tours_[group[k]].clear();
+    for (int local : solved.tours[k]) cand.tours_[group[k]].push_back(pool[local]);
+    cand.cost_[group[k]] = solved.costs[k];
+  }
+  return cand;
+}
+
+// Exact re-split of a longest tour with each other tour (nearest first), when the two hold at
+// most group_max_goals goals. True when the objective improved.
+bool improve_pairs(TourState& s, const AssignmentOptions& options) {
+  const int n = s.c().n_agents;
+  const Objective current = s.objective();
+  for (int a = 0; a < n; ++a) {
+    if (s.cost_[a] != current.makespan) continue;
+    std::vector<std::pair<int32_t, int>> near;
+    for (int b = 0; b < n; ++b)
+      if (b != a) near.emplace_back(tour_gap(s, a, b), b);
+    std::sort(near.begin(), near.end());
+    for (const auto& [gap, b] : near) {
+      if (s.tours_[a].size() + s.tours_[b].size() > static_cast<size_t>(options.group_max_goals))
+        continue;
+      TourState cand = resolve_exactly(s, {a, b});
+      if (cand.objective() < current) {
+        s = std::move(cand);
+        return true;
+      }
+    }
+  }
+  return false;
+}
+
+// Local search to a local optimum of both neighbourhoods.
+void descend(TourState& s, const AssignmentOptions& options) {
+  for (int pass = 0; pass < options.local_search_passes; ++pass) {
+    if (improve_once(s)) continue;
+    if (!improve_pairs(s, options)) break;
+  }
+}
+
+// Large neighbourhood search with exact recreate: grow a region from a random longest tour by
+// repeatedly adding one of the two tours nearest to the region (at random) while it holds at
+// most region_max_agents agents and group_max_goals goals; re-split the region exactly; descend.
+// A result no worse than the current one is kept (equal moves drift along the min-max plateau).
+void improve_regions(TourState& s, const AssignmentOptions& options, Rng& rng) {
+  const TourCosts& c = s.c();
+  const int n = c.n_agents;
+  TourState best = s, current = s;
+  const int32_t bound = assignment_lower_bound(c);
+  for (int it = 0; it < options.lns_iterations && best.objective().makespan > bound; ++it) {
+    const Objective now = current.objective();
+    std::vector<int> longest;
+    for (int a = 0; a < n; ++a)
+      if (current.cost_[a] == now.makespan) longest.push_back(a);
+    std::vector<int> group{longest[rng.below(longest.size())]};
+    std::vector<uint8_t> in(static_cast<size_t>(n), 0);
+    in[group[0]] = 1;
+    size_t goals = current.tours_[group[0]].size();
+    while (static_cast<int>(group.size()) < options.region_max_agents) {
+      std::vector<std::pair<int32_t, int>> near;
+      for (int b = 0; b < n; ++b) {
+        if (in[b] ||
+            goals + current.tours_[b].size() > static_cast<size_t>(options.group_max_goals))
+          continue;
+        int32_t d = kInfCost;
+        for (int a : group) d = std::min(d, tour_gap(current, a, b));
+        near.emplace_back(d, b);
+      }
+      if (near.empty()) break;
+      const size_t take = std::min<size_t>(2, near.size());
+      std::partial_sort(near.begin(), near.begin() + take, near.end());
+      const int b = near[rng.below(take)].second;
+      group.push_back(b);
+      in[b] = 1;
+      goals += current.tours_[b].size();
+    }
+    if (goals > static_cast<size_t>(options.group_max_goals)) continue;  // one tour too long
+    TourState cand = resolve_exactly(current, group);
+    descend(cand, options);
+    if (cand.objective() <= now) current = std::move(cand);
+    if (current.objective() < best.objective()) best = current;
+  }
+  s = std::move(best);
+}
+
 }  // namespace
 
 Assignment assign_heuristic(const TourCosts& c, const AssignmentOptions& options) {
   TourState s(c);
-  insert_greedily(s, c.n_goals);
-  for (int a = 0; a < c.n_agents; ++a) s.cost_[a] = reorder_tour_exactly(c, a, s.tours_[a]);
-  for (int pass = 0; pass < options.local_search_passes; ++pass)
-    if (!improve_once(s)) break;
+  std::vector<int> all(static_cast<size_t>(c.n_goals));
+  for (int j = 0; j < c.n_goals; ++j) all[j] = j;
+  insert_greedily(s, all);
+  for (int a = 0; a < c.n_agents; ++a) s.reorder(a);
+  descend(s, options);
+  Rng rng(options.lns_seed);
+  improve_regions(s, options, rng);
   Assignment out;
   out.tours = s.tours_;
   finish(c, out);
   return out;
+}
+
+int32_t assignment_lower_bound(const TourCosts& c) {
+  if (c.n_goals == 0 || c.n_agents == 0) return 0;
+  // (1) Some agent must reach the farthest goal from every start.
+  int32_t far = 0;
+  std::vector<int32_t> root(static_cast<size_t>(c.n_goals), kInfCost);
+  for (int j = 0; j < c.n_goals; ++j) {
+    for (int a = 0; a < c.n_agents; ++a) root[j] = std::min(root[j], c.from_start(a, j));
+    far = std::max(far, root[j]);
+  }
+  // (2) The tours form a spanning forest of the goals rooted at the starts, so their total is at
+  // least the minimum spanning tree over {starts as one root} + goals (Prim), and the longest
+  // tour at least that total / n_agents.
+  std::vector<int32_t> key = root;
+  std::vector<uint8_t> in(static_cast<size_t>(c.n_goals), 0);
+  int64_t total = 0;
+  for (int step = 0; step < c.n_goals; ++step) {
+    int pick = -1;
+    for (int j = 0; j < c.n_goals; ++j)
+      if (!in[j] && (pick < 0 || key[j] < key[pick])) pick = j;
+    in[pick] = 1;
+    total += key[pick];
+    for (int j = 0; j < c.n_goals; ++j)
+      if (!in[j]) key[j] = std::min(key[j], c.leg(pick, j));
+  }
+  const int64_t share = (total + c.n_agents - 1) / c.n_agents;
+  return static_cast<int32_t>(std::min<int64_t>(kInfCost, std::max<int64_t>(far, share)));
 }
 
 Assignment assign_goals(const TourCosts& c, const AssignmentOptions& options) {

@@ -6,8 +6,11 @@
 //  - assign_exact: subset dynamic programming (Held-Karp path costs for every goal subset, then a
 //    min-max partition over agents, then the least total length among the min-max partitions);
 //    O(2^g g^2 + n 3^g), used up to ~12 goals.
-//  - assign_heuristic: greedy min-max insertion, then local search (relocate, swap, exact
-//    re-ordering of short tours) on (makespan, total length).
+//  - assign_heuristic: greedy min-max insertion, then local search on (makespan, number of tours
+//    that long, total length): relocate and swap goals, exact re-ordering of short tours, exact
+//    re-split (assign_exact) of a longest tour with another; then large neighbourhood search
+//    that re-splits regions of nearby tours exactly.
+//  - assignment_lower_bound: a cheap lower bound on the optimal makespan for any size.
 #pragma once
 
 #include <cstdint>
@@ -50,12 +53,23 @@ struct AssignmentOptions {
   int exact_max_goals = 12;          // assign_exact up to this many goals
   int64_t exact_max_work = 1 << 27;  // ... and while n_agents * 3^g stays below this
   int local_search_passes = 100;     // cap on improving passes of the heuristic
+  // Exact re-splits (assign_exact) of tour groups holding at most group_max_goals goals: a
+  // longest tour with each other tour, and, for lns_iterations rounds of large neighbourhood
+  // search, regions of up to region_max_agents tours grown from a longest tour.
+  int group_max_goals = 10;
+  int region_max_agents = 6;
+  int lns_iterations = 30;
+  uint64_t lns_seed = 0x6c6e73;  // its random stream ("lns"), so assignments are deterministic
 };
 
 Assignment assign_exact(const TourCosts& costs);
 Assignment assign_heuristic(const TourCosts& costs, const AssignmentOptions& options);
 // assign_exact when the options allow it, else assign_heuristic.
 Assignment assign_goals(const TourCosts& costs, const AssignmentOptions& options);
+
+// max(the farthest goal from its nearest start, ceil(minimum spanning forest of the goals
+// rooted at the starts / n_agents)): no assignment has a smaller makespan.
+int32_t assignment_lower_bound(const TourCosts& costs);
 
 // The best visiting order of `goals` for one agent (exact for up to 12 goals, else the order is
 // kept); returns its cost.

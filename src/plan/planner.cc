@@ -146,7 +146,8 @@ Plan plan_paths(const Grid& grid, const std::vector<Cell>& agents, const std::ve
   Plan plan;
   Assignment local = assign_goals(costs, options.assignment);
   plan.tour_bound = local.makespan;
-  plan.bound_exact = local.optimal && reachable.size() == goals.size();
+  plan.bound_exact = local.optimal;
+  plan.lower_bound = local.optimal ? local.makespan : assignment_lower_bound(costs);
   const int horizon = options.horizon > 0
                           ? options.horizon
                           : 4 * (grid.rows() + grid.cols()) + 4 * static_cast<int>(goals.size());

@@ -23,10 +23,13 @@ struct PlannerOptions {
 struct Plan {
   // Per agent, the grid cell index at t = 0..size-1; afterwards the agent stays where it is.
   std::vector<std::vector<int>> paths;
-  bool complete = false;     // every goal is visited by some path
-  int32_t makespan = -1;     // the step at which the last goal is first visited (complete plans)
-  int32_t tour_bound = 0;    // the assignment's makespan (collision-free tours)
-  bool bound_exact = false;  // tour_bound is the optimum over all assignments: a lower bound
+  bool complete = false;   // every goal is visited by some path
+  int32_t makespan = -1;   // the step at which the last goal is first visited (complete plans)
+  int32_t tour_bound = 0;  // the assignment's makespan (its tours ignoring collisions)
+  // No solver can collect every goal sooner: the exact assignment's makespan when it was
+  // computed (bound_exact), else assignment_lower_bound.
+  int32_t lower_bound = 0;
+  bool bound_exact = false;
   int orders_tried = 0;
   Assignment assignment;
 

@@ -53,8 +53,13 @@ SolvedEpisode play_planner(GapEnv& env, const PlannerOptions& options, EpisodeRe
   make_plan();
   e.makespan = plan.complete ? plan.makespan : -1;
   e.tour_bound = plan.tour_bound;
+  e.lower_bound = plan.lower_bound;
   e.bound_exact = plan.bound_exact;
   e.orders_tried = plan.orders_tried;
+  for (const auto& tour : plan.assignment.tours) {
+    e.tours.emplace_back();
+    for (int k : tour) e.tours.back().push_back(goal_ids[k]);
+  }
   std::vector<int32_t> actions(static_cast<size_t>(n));
   while (!env.done()) {
     const int tau = env.t() - plan_t0;

@@ -31,10 +31,12 @@ struct SolvedEpisode {
   // incomplete). Greedy: the episode length when it succeeds, else -1.
   int32_t makespan = -1;
   int32_t tour_bound = -1;   // planner: the assignment's makespan
-  bool bound_exact = false;  // planner: tour_bound is a proven lower bound
+  int32_t lower_bound = -1;  // planner: no solver collects every goal sooner (Plan::lower_bound)
+  bool bound_exact = false;  // planner: lower_bound is the exact optimum of the assignment
   int orders_tried = 0;      // planner: priority orders tried (first plan)
-  int replans = 0;           // planner: re-plans because the env diverged from the plan
-  double solve_ms = 0;       // time spent choosing actions (planning, or every greedy step)
+  std::vector<std::vector<int>> tours;  // planner: the first plan's goal ids per agent
+  int replans = 0;                      // planner: re-plans because the env diverged from the plan
+  double solve_ms = 0;  // time spent choosing actions (planning, or every greedy step)
 };
 
 // Plays the env's current episode (after reset or reset_to) to its end with the planner.

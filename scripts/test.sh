@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The whole test suite, from a clean clone: installs the Debian packages, builds, runs every test
-# with ctest, then rebuilds the environment and config tests under AddressSanitizer +
+# with ctest, then rebuilds the environment, config and planner tests under AddressSanitizer +
 # UndefinedBehaviorSanitizer and runs them again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,7 +11,7 @@ scripts/build.sh build
 echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 
-echo "== tests under ASan + UBSan (env, config) =="
+echo "== tests under ASan + UBSan (env, config, plan) =="
 CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON -DAREQ_ENV_ONLY=ON
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure -j "$(nproc)" -L 'env|config')
+  ctest --output-on-failure -j "$(nproc)" -L 'env|config|plan')

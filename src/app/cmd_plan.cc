@@ -85,7 +85,8 @@ int run_plan(const PlanOptions& opt) {
     writer.close();
   }
 
-  std::vector<double> ret, goals, success, length, collisions, solve_ms, makespan, bound, lower;
+  std::vector<double> ret, goals, success, length, collisions, solve_ms, solve_cpu_ms, makespan,
+      bound, lower;
   int exact = 0, optimal = 0, replans = 0;
   for (size_t j = 0; j < eps.size(); ++j) {
     const SolvedEpisode& e = eps[j];
@@ -95,6 +96,7 @@ int run_plan(const PlanOptions& opt) {
     length.push_back(e.length);
     collisions.push_back(e.collisions);
     solve_ms.push_back(e.solve_ms);
+    solve_cpu_ms.push_back(e.solve_cpu_ms);
     if (e.makespan >= 0) makespan.push_back(e.makespan);
     if (e.tour_bound >= 0) bound.push_back(e.tour_bound);
     if (e.lower_bound >= 0) lower.push_back(e.lower_bound);
@@ -116,7 +118,8 @@ int run_plan(const PlanOptions& opt) {
                                    {"orders_tried", e.orders_tried},
                                    {"tours", e.tours},
                                    {"replans", e.replans},
-                                   {"solve_ms", e.solve_ms}})
+                                   {"solve_ms", e.solve_ms},
+                                   {"solve_cpu_ms", e.solve_cpu_ms}})
                        .dump()
                 << "\n";
     }
@@ -138,8 +141,9 @@ int run_plan(const PlanOptions& opt) {
       {"makespan_median", median(makespan)},
       {"solve_ms_median", median(solve_ms)},
       {"solve_ms_mean", mean(solve_ms)},
-      {"solve_ms_max",
-       solve_ms.empty() ? 0.0 : *std::max_element(solve_ms.begin(), solve_ms.end())}};
+      {"solve_ms_max", *std::max_element(solve_ms.begin(), solve_ms.end())},
+      {"solve_cpu_ms_median", median(solve_cpu_ms)},
+      {"solve_cpu_ms_max", *std::max_element(solve_cpu_ms.begin(), solve_cpu_ms.end())}};
   if (run.solver == SolverKind::kPlanner) {
     out["tour_bound_mean"] = mean(bound);
     out["lower_bound_mean"] = mean(lower);

@@ -206,6 +206,20 @@ struct Objective {
   bool operator<=(const Objective& o) const { return !(o < *this); }
 };
 
+Objective objective_of(const std::vector<int32_t>& costs) {
+  Objective o;
+  for (int32_t ci : costs) {
+    if (ci > o.makespan) {
+      o.makespan = ci;
+      o.at_makespan = 1;
+    } else if (ci == o.makespan) {
+      ++o.at_makespan;
+    }
+    o.total += ci;
+  }
+  return o;
+}
+
 // Tours under local search: costs kept in step with the tours.
 class TourState {
  public:
@@ -237,22 +251,7 @@ class TourState {
     if (q + 1 < t.size()) d += c().leg(j, t[q + 1]) - c().leg(t[q], t[q + 1]);
     return d;
   }
-  // The objective if agents a and b (either may be -1) had costs ca and cb.
-  Objective objective_with(int a, int32_t ca, int b, int32_t cb) const {
-    Objective o;
-    for (int i = 0; i < c().n_agents; ++i) {
-      const int32_t ci = i == a ? ca : i == b ? cb : cost_[i];
-      if (ci > o.makespan) {
-        o.makespan = ci;
-        o.at_makespan = 1;
-      } else if (ci == o.makespan) {
-        ++o.at_makespan;
-      }
-      o.total += ci;
-    }
-    return o;
-  }
-  Objective objective() const { return objective_with(-1, 0, -1, 0); }
+  Objective objective() const { return objective_of(cost_); }
   void reorder(int a) { cost_[a] = reorder_tour_exactly(c(), a, tours_[a]); }
 
   std::vector<std::vector<int>> tours_;
@@ -287,6 +286,17 @@ void insert_greedily(TourState& s, std::vector<int> goals) {
   }
 }
 
+// Whether changing agent a's cost ca_old -> ca and agent b's cb_old -> cb (a != b) improves on
+// `cur`, the objective before the change; O(1).
+bool improves(const Objective& cur, int32_t ca_old, int32_t ca, int32_t cb_old, int32_t cb) {
+  if (std::max(ca, cb) > cur.makespan) return false;
+  const int at = cur.at_makespan - (ca_old == cur.makespan) - (cb_old == cur.makespan) +
+                 (ca == cur.makespan) + (cb == cur.makespan);
+  if (at == 0) return true;  // the makespan drops
+  if (at != cur.at_makespan) return at < cur.at_makespan;
+  return ca + cb < ca_old + cb_old;
+}
+
 // One pass of relocate and swap moves, first improvement; true when something improved.
 bool improve_once(TourState& s) {
   bool improved = false;
@@ -302,7 +312,7 @@ bool improve_once(TourState& s) {
         if (b == a) continue;
         for (size_t p = 0; p <= s.tours_[b].size(); ++p) {
           const int32_t cb = s.cost_[b] + s.insert_delta(b, j, p);
-          if (s.objective_with(a, ca, b, cb) < current) {
+          if (improves(current, s.cost_[a], ca, s.cost_[b], cb)) {
             s.tours_[a].erase(s.tours_[a].begin() + q);
             s.tours_[b].insert(s.tours_[b].begin() + p, j);
             s.cost_[a] = ca;
@@ -326,7 +336,7 @@ bool improve_once(TourState& s) {
           const int ja = s.tours_[a][q], jb = s.tours_[b][r];
           const int32_t ca = s.cost_[a] + s.replace_delta(a, q, jb);
           const int32_t cb = s.cost_[b] + s.replace_delta(b, r, ja);
-          if (s.objective_with(a, ca, b, cb) < current) {
+          if (improves(current, s.cost_[a], ca, s.cost_[b], cb)) {
             s.tours_[a][q] = jb;
             s.tours_[b][r] = ja;
             s.cost_[a] = ca;
@@ -352,9 +362,13 @@ int32_t tour_gap(const TourState& s, int a, int b) {
   return d;
 }
 
-// Replaces the tours of `group` by the exact optimum of their pooled goals (assign_exact).
-// Returns the candidate state.
-TourState resolve_exactly(const TourState& s, const std::vector<int>& group) {
+// The exact optimum (assign_exact) of the pooled goals of `group`: new tours for its agents.
+struct GroupSplit {
+  std::vector<std::vector<int>> tours;  // per group member
+  std::vector<int32_t> costs;
+};
+
+GroupSplit split_exactly(const TourState& s, const std::vector<int>& group) {
   const TourCosts& c = s.c();
   std::vector<int> pool;
   for (int b : group) pool.insert(pool.end(), s.tours_[b].begin(), s.tours_[b].end());
@@ -366,13 +380,28 @@ TourState resolve_exactly(const TourState& s, const std::vector<int>& group) {
   for (int i : pool)
     for (int j : pool) sub.between.push_back(c.leg(i, j));
   const Assignment solved = assign_exact(sub);
-  TourState cand = s;
-  for (size_t k = 0; k < group.size(); ++k) {
-    cand.tours_[group[k]].clear();
-    for (int local : solved.tours[k]) cand.tours_[group[k]].push_back(pool[local]);
-    cand.cost_[group[k]] = solved.costs[k];
+  GroupSplit out;
+  out.costs = solved.costs;
+  for (const auto& tour : solved.tours) {
+    out.tours.emplace_back();
+    for (int local : tour) out.tours.back().push_back(pool[local]);
   }
-  return cand;
+  return out;
+}
+
+// The objective if the agents of `group` had the costs of `split`.
+Objective objective_with_split(const TourState& s, const std::vector<int>& group,
+                               const GroupSplit& split) {
+  std::vector<int32_t> costs = s.cost_;
+  for (size_t k = 0; k < group.size(); ++k) costs[group[k]] = split.costs[k];
+  return objective_of(costs);
+}
+
+void apply_split(TourState& s, const std::vector<int>& group, GroupSplit& split) {
+  for (size_t k = 0; k < group.size(); ++k) {
+    s.tours_[group[k]] = std::move(split.tours[k]);
+    s.cost_[group[k]] = split.costs[k];
+  }
 }
 
 // Exact re-split of a longest tour with each other tour (nearest first), when the two hold at
@@ -389,9 +418,10 @@ bool improve_pairs(TourState& s, const AssignmentOptions& options) {
     for (const auto& [gap, b] : near) {
       if (s.tours_[a].size() + s.tours_[b].size() > static_cast<size_t>(options.group_max_goals))
         continue;
-      TourState cand = resolve_exactly(s, {a, b});
-      if (cand.objective() < current) {
-        s = std::move(cand);
+      const std::vector<int> group{a, b};
+      GroupSplit split = split_exactly(s, group);
+      if (objective_with_split(s, group, split) < current) {
+        apply_split(s, group, split);
         return true;
       }
     }
@@ -444,7 +474,9 @@ void improve_regions(TourState& s, const AssignmentOptions& options, Rng& rng) {
       goals += current.tours_[b].size();
     }
     if (goals > static_cast<size_t>(options.group_max_goals)) continue;  // one tour too long
-    TourState cand = resolve_exactly(current, group);
+    TourState cand = current;
+    GroupSplit split = split_exactly(cand, group);
+    apply_split(cand, group, split);
     descend(cand, options);
     if (cand.objective() <= now) current = std::move(cand);
     if (current.objective() < best.objective()) best = current;

@@ -2,6 +2,7 @@
 #include "plan/planner.h"
 
 #include <algorithm>
+#include <memory>
 #include <numeric>
 #include <set>
 #include <stdexcept>
@@ -140,7 +141,10 @@ Plan plan_paths(const Grid& grid, const std::vector<Cell>& agents, const std::ve
       }
   std::vector<Cell> used_goals;
   for (int k : reachable) used_goals.push_back(goals[k]);
-  const DistanceTable table(grid, used_goals);
+  // Usually every goal is reachable and the first table serves.
+  std::unique_ptr<DistanceTable> fewer;
+  if (used_goals.size() != goals.size()) fewer = std::make_unique<DistanceTable>(grid, used_goals);
+  const DistanceTable& table = fewer ? *fewer : all;
   const TourCosts costs = TourCosts::from_table(table, grid, agents);
 
   Plan plan;
@@ -148,37 +152,38 @@ Plan plan_paths(const Grid& grid, const std::vector<Cell>& agents, const std::ve
   plan.tour_bound = local.makespan;
   plan.bound_exact = local.optimal;
   plan.lower_bound = local.optimal ? local.makespan : assignment_lower_bound(costs);
-  const int horizon = options.horizon > 0
-                          ? options.horizon
-                          : 4 * (grid.rows() + grid.cols()) + 4 * static_cast<int>(goals.size());
-
-  PriorityPlanner planner(grid, agents, used_goals, table, local, horizon);
   // First order: the longest tours first (they have no slack), ties by agent id.
-  std::vector<int> order(static_cast<size_t>(n));
-  std::iota(order.begin(), order.end(), 0);
-  std::stable_sort(order.begin(), order.end(),
+  std::vector<int> first_order(static_cast<size_t>(n));
+  std::iota(first_order.begin(), first_order.end(), 0);
+  std::stable_sort(first_order.begin(), first_order.end(),
                    [&](int a, int b) { return local.costs[a] > local.costs[b]; });
-  std::set<std::vector<int>> tried;
-  Rng shuffle(0x6f72646572ULL);  // "order": a fixed stream, so plans are deterministic
   Attempt best;
   bool have_best = false;
-  for (int round = 0; round < options.max_orders; ++round) {
-    // An order seen before would give the same paths: try a random one instead.
-    for (int retry = 0; !tried.insert(order).second && retry < 8; ++retry)
-      for (int i = n - 1; i > 0; --i) std::swap(order[i], order[shuffle.below(i + 1)]);
-    Attempt attempt = planner.run(order, local.makespan);
-    ++plan.orders_tried;
-    const bool ok = attempt.failed_agent < 0;
-    if (ok && (!have_best || attempt.makespan < best.makespan ||
-               (attempt.makespan == best.makespan && attempt.total < best.total))) {
-      best = attempt;
-      have_best = true;
+  int horizon =
+      options.horizon > 0 ? options.horizon : 2 * local.makespan + grid.rows() + grid.cols();
+  for (int widen = 0; !have_best && widen < (options.horizon > 0 ? 1 : 3); ++widen, horizon *= 2) {
+    PriorityPlanner planner(grid, agents, used_goals, table, local, horizon);
+    std::vector<int> order = first_order;
+    std::set<std::vector<int>> tried;
+    Rng shuffle(0x6f72646572ULL);  // "order": a fixed stream, so plans are deterministic
+    for (int round = 0; round < options.max_orders; ++round) {
+      // An order seen before would give the same paths: try a random one instead.
+      for (int retry = 0; !tried.insert(order).second && retry < 8; ++retry)
+        for (int i = n - 1; i > 0; --i) std::swap(order[i], order[shuffle.below(i + 1)]);
+      Attempt attempt = planner.run(order, local.makespan);
+      ++plan.orders_tried;
+      const bool ok = attempt.failed_agent < 0;
+      if (ok && (!have_best || attempt.makespan < best.makespan ||
+                 (attempt.makespan == best.makespan && attempt.total < best.total))) {
+        best = attempt;
+        have_best = true;
+      }
+      if (ok && attempt.makespan <= local.makespan) break;  // as good as the tours allow
+      // The agent that failed, or that collected the last goal, goes first next time.
+      const int front = ok ? attempt.critical_agent : attempt.failed_agent;
+      auto it = std::find(order.begin(), order.end(), front);
+      if (it != order.end()) std::rotate(order.begin(), it, it + 1);
     }
-    if (ok && attempt.makespan <= local.makespan) break;  // as good as the tours allow
-    // The agent that failed, or that collected the last goal, goes first next time.
-    const int front = ok ? attempt.critical_agent : attempt.failed_agent;
-    auto it = std::find(order.begin(), order.end(), front);
-    if (it != order.end()) std::rotate(order.begin(), it, it + 1);
   }
   // Map the local goal ids back to the caller's.
   plan.assignment = local;

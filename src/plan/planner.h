@@ -17,7 +17,9 @@ namespace areq {
 struct PlannerOptions {
   AssignmentOptions assignment;
   int max_orders = 16;  // priority orders tried per plan
-  int horizon = 0;      // last time step a path may use; 0: 4 * (rows + cols) + 4 * n_goals
+  // The last time step a path may use. 0: 2 * tour_bound + rows + cols, doubled (twice at
+  // most) when no priority order finds paths within it.
+  int horizon = 0;
 };
 
 struct Plan {

@@ -2,6 +2,7 @@
 #include "plan/solver.h"
 
 #include <chrono>
+#include <ctime>
 #include <stdexcept>
 
 #include "plan/greedy.h"
@@ -11,9 +12,25 @@ namespace areq {
 
 namespace {
 using Clock = std::chrono::steady_clock;
-double ms_since(Clock::time_point start) {
-  return std::chrono::duration<double, std::milli>(Clock::now() - start).count();
-}
+
+// Wall and thread CPU time of a stretch of work, added to an episode's totals.
+class SolveTimer {
+ public:
+  SolveTimer() : wall_(Clock::now()), cpu_(cpu_ms()) {}
+  void add_to(SolvedEpisode& e) const {
+    e.solve_ms += std::chrono::duration<double, std::milli>(Clock::now() - wall_).count();
+    e.solve_cpu_ms += cpu_ms() - cpu_;
+  }
+
+ private:
+  static double cpu_ms() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return ts.tv_sec * 1e3 + ts.tv_nsec * 1e-6;
+  }
+  Clock::time_point wall_;
+  double cpu_;
+};
 
 void account(SolvedEpisode& e, const StepResult& r) {
   e.episode_return += r.reward;
@@ -45,9 +62,9 @@ SolvedEpisode play_planner(GapEnv& env, const PlannerOptions& options, EpisodeRe
     goal_ids.clear();
     for (int k = 0; k < env.spec().n_goals; ++k)
       if (!env.goal_collected()[k]) goals.push_back(env.goal_cells()[k]), goal_ids.push_back(k);
-    const auto start = Clock::now();
+    const SolveTimer timer;
     plan = plan_paths(env.grid(), env.agent_cells(), goals, options);
-    e.solve_ms += ms_since(start);
+    timer.add_to(e);
     plan_t0 = env.t();
   };
   make_plan();
@@ -90,9 +107,9 @@ SolvedEpisode play_greedy(GapEnv& env, EpisodeRecorder* recorder) {
   if (recorder) recorder->start(env);
   std::vector<int32_t> actions(static_cast<size_t>(env.spec().n_agents));
   while (!env.done()) {
-    const auto start = Clock::now();
+    const SolveTimer timer;
     greedy_actions(env, actions.data());
-    e.solve_ms += ms_since(start);
+    timer.add_to(e);
     const StepResult r = env.step(actions.data());
     account(e, r);
     if (recorder) recorder->add_step(env, r);

@@ -36,7 +36,8 @@ struct SolvedEpisode {
   int orders_tried = 0;      // planner: priority orders tried (first plan)
   std::vector<std::vector<int>> tours;  // planner: the first plan's goal ids per agent
   int replans = 0;                      // planner: re-plans because the env diverged from the plan
-  double solve_ms = 0;  // time spent choosing actions (planning, or every greedy step)
+  double solve_ms = 0;      // wall time spent choosing actions (planning, or every greedy step)
+  double solve_cpu_ms = 0;  // the same as the thread's CPU time (robust on a busy machine)
 };
 
 // Plays the env's current episode (after reset or reset_to) to its end with the planner.

@@ -78,6 +78,16 @@ add_library(areq_viz STATIC
   ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc)
 target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp GIF::GIF areq_options)
 
+# plan/: the reference solvers (centralized planner, greedy heuristic; issue 5), no LibTorch.
+add_library(areq_plan STATIC
+  src/plan/distance_table.cc
+  src/plan/assignment.cc
+  src/plan/space_time_astar.cc
+  src/plan/planner.cc
+  src/plan/greedy.cc
+  src/plan/solver.cc)
+target_link_libraries(areq_plan PUBLIC areq_env PRIVATE areq_options)
+
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)
   # nn/: torch modules (agent networks, mixers); learn/: replay, targets, learner (DESIGN §1).
@@ -117,8 +127,9 @@ add_executable(areq
   src/app/cmd_bench.cc
   src/app/cmd_plot.cc
   src/app/cmd_summary.cc
-  src/app/cmd_replay.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz CLI11::CLI11
+  src/app/cmd_replay.cc
+  src/app/cmd_plan.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz areq_plan CLI11::CLI11
                                    areq_options)
 if(NOT AREQ_ENV_ONLY)
   target_sources(areq PRIVATE src/app/cmd_train.cc)

@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a clean clone: installs the Debian packages, builds, runs every test
 # with ctest (the Python package's pytest suites, label `python`, and the headless-Chromium test
-# of the replay viewer included), then rebuilds the environment, config and viz tests under
-# AddressSanitizer + UndefinedBehaviorSanitizer and runs them again.
+# of the replay viewer included), then rebuilds the environment, config, viz and planner tests
+# under AddressSanitizer + UndefinedBehaviorSanitizer and runs them again.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -12,7 +12,7 @@ scripts/build.sh build -DAREQ_PYTHON=ON  # ON: a missing Python toolchain fails 
 echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 
-echo "== tests under ASan + UBSan (env, config, viz) =="
+echo "== tests under ASan + UBSan (env, config, viz, plan) =="
 CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON -DAREQ_ENV_ONLY=ON
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure -j "$(nproc)" -L 'env|config|viz')
+  ctest --output-on-failure -j "$(nproc)" -L 'env|config|viz|plan')

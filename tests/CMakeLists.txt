@@ -40,6 +40,7 @@ add_test(NAME replay_cli_names_the_bad_line
                  -o ${CMAKE_BINARY_DIR}/replay_cli_test.html)
 set_tests_properties(replay_cli_names_the_bad_line PROPERTIES LABELS viz
   PASS_REGULAR_EXPRESSION "areq: error: .*replay_truncated.jsonl:3: not a valid episode record")
+areq_test_binary(plan_tests plan areq_plan areq_config)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.

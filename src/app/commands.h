@@ -19,6 +19,8 @@ Command add_plot_command(CLI::App& app);
 Command add_replay_command(CLI::App& app);
 // `areq summary`: per-preset final results of run folders (viz/run_summary.h).
 Command add_summary_command(CLI::App& app);
+// `areq plan`: the reference solvers (centralized planner, greedy heuristic) on the test episodes.
+Command add_plan_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);

@@ -153,7 +153,9 @@ std::string find_config_file(const std::string& name_or_path, const std::string&
     const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
     if (fs::is_regular_file(candidate)) return candidate.string();
   }
-  const std::string list = what == "preset" ? join(known_presets()) : "";
+  const std::string list = what == "preset"     ? join(known_presets())
+                           : what == "scenario" ? join(known_scenarios())
+                                                : "";
   throw ConfigError("unknown " + what + " '" + name_or_path + "': not a file, and not one of [" +
                     list + "]");
 }

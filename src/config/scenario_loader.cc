@@ -138,6 +138,18 @@ bool is_config_path(const std::string& s) {
   return s.find('/') != std::string::npos || ends_with(".yaml") || ends_with(".yml");
 }
 
+std::vector<std::string> known_scenarios() {
+  std::vector<std::string> known;
+  for (const auto& dir : config_dirs()) {
+    std::error_code ec;
+    for (const auto& entry : fs::directory_iterator(fs::path(dir) / "scenarios", ec))
+      if (entry.path().extension() == ".yaml") known.push_back(entry.path().stem().string());
+  }
+  std::sort(known.begin(), known.end());
+  known.erase(std::unique(known.begin(), known.end()), known.end());
+  return known;
+}
+
 std::vector<std::string> config_dirs() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("AREQ_CONFIG_DIR"); env && *env) dirs.emplace_back(env);
@@ -162,18 +174,9 @@ ScenarioConfig load_scenario(const std::string& name_or_path,
       }
     }
   }
-  if (path.empty()) {
-    std::vector<std::string> known;
-    for (const auto& dir : config_dirs()) {
-      std::error_code ec;
-      for (const auto& entry : fs::directory_iterator(fs::path(dir) / "scenarios", ec))
-        if (entry.path().extension() == ".yaml") known.push_back(entry.path().stem().string());
-    }
-    std::sort(known.begin(), known.end());
-    known.erase(std::unique(known.begin(), known.end()), known.end());
+  if (path.empty())
     throw ConfigError("unknown scenario '" + name_or_path + "': not a file, and not one of [" +
-                      join(known) + "]");
-  }
+                      join(known_scenarios()) + "]");
   ScenarioConfig config = load_scenario_file(path);
   for (const auto& o : overrides) apply_scenario_override(config, o);
   validate_scenario(config, path);

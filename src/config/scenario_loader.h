@@ -39,6 +39,8 @@ bool is_config_path(const std::string& name_or_path);
 // Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the source tree's
 // configs/ (compiled in).
 std::vector<std::string> config_dirs();
+// Names of the scenario files (configs/scenarios/*.yaml) in the config folders, sorted.
+std::vector<std::string> known_scenarios();
 
 // `name_or_path` is a YAML file path or the name of a file in configs/scenarios/. Unknown names
 // are an error listing the known ones. The result is validated.

@@ -84,7 +84,7 @@ TEST(ScenarioConfig, UnknownScenarioNameListsKnownOnes) {
   const std::string msg = config_error([] { load_scenario("no_such_scenario"); });
   EXPECT_TRUE(contains(msg, "unknown scenario 'no_such_scenario'"));
   for (const char* known : {"default", "huge", "large", "small"}) EXPECT_TRUE(contains(msg, known));
-  EXPECT_TRUE(contains(msg, "not one of ["));
+  EXPECT_TRUE(contains(msg, "not one of [default, huge, large, small]")) << msg;
 }
 
 TEST(ScenarioConfig, UnknownKeyNamesKeyFileAndKnownKeys) {

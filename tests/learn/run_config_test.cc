@@ -67,6 +67,18 @@ TEST(RunConfig, KnownPresetsAreThePapersRows) {
                                       "vdn_rnn"}));
 }
 
+TEST(RunConfig, UnknownScenarioListsTheKnownOnes) {
+  try {
+    load("areq", "no_such_scenario");
+    FAIL() << "an unknown scenario was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("unknown scenario 'no_such_scenario': not a file, and not "
+                                         "one of [default, huge, large, small]"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // The values configs/<preset>.yaml documents (DESIGN §4, paper §6).
 TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
   struct Want {

@@ -11,7 +11,7 @@
 
 namespace areq {
 
-// The trainer's test stream id ("test" in ASCII); must equal kTestStream in run/trainer.cc.
+// The test stream id ("test" in ASCII); the trainer's test_seed() uses test_pool_seed() below.
 // tests/plan/test_episodes_test.cc pins the resulting seeds to ones recorded by `areq eval`.
 inline constexpr uint64_t kTestSeedStream = 0x74657374ULL;
 

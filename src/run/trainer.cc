@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "plan/test_episodes.h"  // the test seed stream, shared with `areq plan`
 #include "run/metrics_log.h"
 #include "run/threads.h"
 #include "viz/gnuplot_curves.h"
@@ -23,7 +24,6 @@ using Clock = std::chrono::steady_clock;
 
 namespace {
 constexpr uint64_t kTrainStream = 0x747261696eULL;  // "train"
-constexpr uint64_t kTestStream = 0x74657374ULL;     // "test"
 constexpr uint64_t kLearnerStream = 0x6c6561726eULL;
 constexpr uint64_t kActStream = 0x616374ULL;
 
@@ -56,7 +56,7 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
 }
 }  // namespace
 
-uint64_t test_seed(const RunConfig& c) { return derive_seed(c.seed, kTestStream, 0); }
+uint64_t test_seed(const RunConfig& c) { return test_pool_seed(c.seed); }
 uint64_t train_seed(const RunConfig& c) { return derive_seed(c.seed, kTrainStream, 0); }
 
 RoundSummary evaluate(QLearner& learner, const RunConfig& config, int episodes,

@@ -12,4 +12,4 @@ rm -rf results/quickstart
 echo "== quick start: AREQ on the default scenario, 20k env steps (paper scale is 1.5M) =="
 build/areq train --config areq --scenario default --set t_max=20000 --set test_interval=5000 \
   --set log_interval=2000 --out results/quickstart
-echo "run folder: results/quickstart (config.yaml, metrics.csv, checkpoints/, replays/)"
+echo "run folder: results/quickstart (config.yaml, metrics.csv, curves.png, checkpoints/, replays/)"

@@ -1,10 +1,9 @@
 // Observation embedders (paper §5.1 eq. 4, fig. 2a; DESIGN §3).
 #include "nn/embedders.h"
 
-#include "nn/table_attention.h"
-
 #include <cmath>
-#include <limits>
+
+#include "nn/table_attention.h"
 
 namespace areq {
 

@@ -49,18 +49,25 @@ CurveGroup aggregate(const std::string& preset, const std::vector<Series>& serie
       if (t >= lo && t <= hi) g.t.push_back(t);
   std::sort(g.t.begin(), g.t.end());
   g.t.erase(std::unique(g.t.begin(), g.t.end()), g.t.end());
-  const double n = static_cast<double>(series.size());
   std::vector<double> values(series.size());
   for (double t : g.t) {
-    double sum = 0.0;
-    for (size_t i = 0; i < series.size(); ++i) sum += values[i] = interpolate(series[i], t);
-    const double mean = sum / n;
-    double sq = 0.0;
-    for (double v : values) sq += (v - mean) * (v - mean);
+    for (size_t i = 0; i < series.size(); ++i) values[i] = interpolate(series[i], t);
+    double mean = 0, std = 0;
+    mean_and_std(values, mean, std);
     g.mean.push_back(mean);
-    g.std.push_back(std::sqrt(sq / n));
+    g.std.push_back(std);
   }
   return g;
+}
+
+void mean_and_std(const std::vector<double>& values, double& mean, double& std) {
+  const double n = static_cast<double>(values.size());
+  double sum = 0.0;
+  for (double v : values) sum += v;
+  mean = sum / n;
+  double sq = 0.0;
+  for (double v : values) sq += (v - mean) * (v - mean);
+  std = std::sqrt(sq / n);
 }
 
 std::vector<CurveGroup> group_curves(const std::vector<RunMetrics>& runs,

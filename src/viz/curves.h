@@ -29,6 +29,8 @@ struct CurveGroup {
 
 // Throws std::invalid_argument naming the run and metric when the run has no value for it.
 Series run_series(const RunMetrics& run, const std::string& metric);
+// Mean and population std (divide by the count) of a non-empty list; std 0 for one value.
+void mean_and_std(const std::vector<double>& values, double& mean, double& std);
 // Linear interpolation inside [t.front(), t.back()]; throws std::logic_error outside it.
 double interpolate(const Series& s, double t);
 // Mean and std across `series` on the common grid (see above).

@@ -7,6 +7,8 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "viz/curves.h"
+
 namespace areq {
 
 namespace {
@@ -32,14 +34,6 @@ RunFinal final_values(const RunMetrics& run, double threshold) {
   for (size_t c = 0; c < run.columns.size(); ++c)
     if (run.columns[c] == "wall_time_s" && !std::isnan(last[c])) f.wall = last[c];
   return f;
-}
-
-void mean_std(const std::vector<double>& x, double& mean, double& std) {
-  mean = 0, std = 0;
-  for (double v : x) mean += v;
-  mean /= static_cast<double>(x.size());
-  for (double v : x) std += (v - mean) * (v - mean);
-  std = std::sqrt(std / static_cast<double>(x.size()));
 }
 
 std::string fixed(double v, int digits) {
@@ -71,12 +65,12 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
       if (f.wall >= 0) wall.push_back(f.wall);
     }
     double unused = 0;
-    mean_std(success, p.success_mean, p.success_std);
-    mean_std(goals, p.goals_mean, p.goals_std);
-    mean_std(t_env, p.final_t_env_mean, unused);
+    mean_and_std(success, p.success_mean, p.success_std);
+    mean_and_std(goals, p.goals_mean, p.goals_std);
+    mean_and_std(t_env, p.final_t_env_mean, unused);
     p.reached = static_cast<int>(reach.size());
-    if (!reach.empty()) mean_std(reach, p.first_reach_mean, unused);
-    if (wall.size() == finals[k].size()) mean_std(wall, p.wall_time_mean_s, unused);
+    if (!reach.empty()) mean_and_std(reach, p.first_reach_mean, unused);
+    if (wall.size() == finals[k].size()) mean_and_std(wall, p.wall_time_mean_s, unused);
     out.push_back(p);
   }
   return out;

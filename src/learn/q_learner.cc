@@ -105,6 +105,12 @@ torch::Tensor QLearner::ensemble_target_double(const torch::Tensor& target_q,
       .squeeze(-1);
 }
 
+ObsBatch QLearner::first_steps(const ObsBatch& obs, int64_t steps, int64_t R) {
+  auto rows = [&](const torch::Tensor& x) { return x.defined() ? x.narrow(0, 0, steps * R) : x; };
+  return ObsBatch{rows(obs.local_map), rows(obs.local_goals), rows(obs.goal_count),
+                  rows(obs.goal_dist), rows(obs.extra)};
+}
+
 torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t R) {
   torch::Tensor h = net->initial_hidden(R);
   if (!per_step_forward_) return net->forward(obs, steps, h);
@@ -120,6 +126,25 @@ torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, int64_t step
   return torch::cat(out, 1);
 }
 
+torch::Tensor QLearner::target_q(const ObsBatch& obs, int64_t steps, int64_t B,
+                                 const torch::Tensor& subsets) {
+  const int64_t N = subsets.size(0), n = subsets.size(1);
+  if (per_step_forward_ || config_.ensemble_subset >= N)
+    return agent_q(target_agent_, obs, steps, B * n);
+  // Member k is read only for the agents whose subset holds it: run it on their rows only
+  // (rows of a step are b * n + i), half the target heads' work for M = N / 2.
+  const auto keep = subsets.accessor<bool, 2>();
+  std::vector<torch::Tensor> rows(static_cast<size_t>(N));
+  for (int64_t k = 0; k < N; ++k) {
+    std::vector<int64_t> mine;
+    for (int64_t b = 0; b < B; ++b)
+      for (int64_t i = 0; i < n; ++i)
+        if (keep[k][i]) mine.push_back(b * n + i);
+    rows[static_cast<size_t>(k)] = torch::tensor(mine, torch::kLong);
+  }
+  return target_agent_->forward_rows(obs, steps, B * n, rows);
+}
+
 LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const EpisodeBatch b = cpu_batch.to(device_);
   const int64_t B = b.batch_size(), T = b.steps(), n = spec_.n_agents, A = spec_.n_actions;
@@ -133,7 +158,11 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const torch::Tensor terminated = b.terminated.t();
   const torch::Tensor mask = b.filled.t();
 
-  const torch::Tensor q = agent_q(agent_, obs, T + 1, B * n).view({N, T + 1, B, n, A});
+  // The online Q of the last (next-state) step is needed only to pick double-Q actions.
+  const int64_t online_steps = config_.double_q ? T + 1 : T;
+  const torch::Tensor q =
+      agent_q(agent_, first_steps(obs, online_steps, B * n), online_steps, B * n)
+          .view({N, online_steps, B, n, A});
   const torch::Tensor q_now = q.narrow(1, 0, T);
   const torch::Tensor q_taken =
       q_now.gather(-1, actions.unsqueeze(0).unsqueeze(-1).expand({N, T, B, n, 1})).squeeze(-1);
@@ -141,9 +170,9 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   torch::Tensor targets;
   {
     torch::NoGradGuard no_grad;
-    const torch::Tensor qt =
-        agent_q(target_agent_, obs, T + 1, B * n).view({N, T + 1, B, n, A}).narrow(1, 1, T);
     const torch::Tensor subsets = draw_subsets();
+    const torch::Tensor qt =
+        target_q(obs, T + 1, B, subsets).view({N, T + 1, B, n, A}).narrow(1, 1, T);
     const torch::Tensor q_next =
         config_.double_q ? ensemble_target_double(qt, q.detach().narrow(1, 1, T), subsets)
                          : ensemble_target_max(qt, subsets);  // [T, B, n]

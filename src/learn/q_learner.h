@@ -83,6 +83,12 @@ class QLearner {
 
   // Q of every member for every row: [N, steps * R, A].
   torch::Tensor agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t rows_per_step);
+  // The target network's Q [N, steps * B * n, A], computed for member k only on the agents whose
+  // subset (subsets [N, n]) holds it; the entries no subset reads are +inf.
+  torch::Tensor target_q(const ObsBatch& obs, int64_t steps, int64_t B,
+                         const torch::Tensor& subsets);
+  // The first `steps` steps of time-major rows (R per step).
+  static ObsBatch first_steps(const ObsBatch& obs, int64_t steps, int64_t rows_per_step);
 };
 
 }  // namespace areq

@@ -53,9 +53,24 @@ AgentNetImpl::AgentNetImpl(const AgentNetOptions& o) : options_(o) {
   head_ = register_module("head", EnsembleHead(h));
 }
 
+namespace {
+Embedding embed(EmbedderImpl& embedder, const EnsembleHead& head, const ObsBatch& obs) {
+  const torch::Tensor& w = head->member_weight();
+  return w.defined() ? embedder.forward_projected(obs, w) : embedder.forward(obs);
+}
+}  // namespace
+
 torch::Tensor AgentNetImpl::forward(const ObsBatch& obs, int64_t steps, torch::Tensor& h) {
-  const Embedding e = embedder_->forward(obs);
-  return head_->forward(e.shared, e.member, steps, h);
+  const Embedding e = embed(*embedder_, head_, obs);
+  return head_->forward(e.shared, e.member, steps, h, e.member_projected);
+}
+
+torch::Tensor AgentNetImpl::forward_rows(const ObsBatch& obs, int64_t steps, int64_t rows_per_step,
+                                         const std::vector<torch::Tensor>& rows_per_member) {
+  torch::NoGradGuard no_grad;
+  const Embedding e = embed(*embedder_, head_, obs);
+  return head_->forward_rows(e.shared, e.member, steps, rows_per_step, rows_per_member,
+                             e.member_projected);
 }
 
 void copy_module_state(const torch::nn::Module& from, torch::nn::Module& to) {

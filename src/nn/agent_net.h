@@ -31,6 +31,10 @@ class AgentNetImpl : public torch::nn::Module {
   // Rows time-major (steps, R); h [N, R, hidden] is advanced to the last step.
   // Returns Q [N, steps * R, n_actions].
   torch::Tensor forward(const ObsBatch& obs, int64_t steps, torch::Tensor& h);
+  // Q of member k only on the rows rows_per_member[k] of each step's R rows, from a zero hidden
+  // state; +inf elsewhere; no gradients (EnsembleHead::forward_rows). [N, steps * R, n_actions].
+  torch::Tensor forward_rows(const ObsBatch& obs, int64_t steps, int64_t rows_per_step,
+                             const std::vector<torch::Tensor>& rows_per_member);
   torch::Tensor initial_hidden(int64_t rows_per_step) const {
     return head_->initial_hidden(rows_per_step);
   }

@@ -70,9 +70,21 @@ torch::Tensor AttentionEmbedderImpl::goal_token_mask(const ObsBatch& obs) const 
       .gt(0);
 }
 
-Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
+Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) { return embed(obs, {}); }
+
+Embedding AttentionEmbedderImpl::forward_projected(const ObsBatch& obs,
+                                                   const torch::Tensor& member_weight) {
+  TORCH_CHECK(member_weight.dim() == 3 && member_weight.size(0) == options_.members &&
+                  member_weight.size(1) == options_.embed_dim,
+              "AttentionEmbedder: member weight ", member_weight.sizes(), " is not [",
+              options_.members, ", ", options_.embed_dim, ", hidden]");
+  return embed(obs, member_weight);
+}
+
+Embedding AttentionEmbedderImpl::embed(const ObsBatch& obs, const torch::Tensor& member_weight) {
   const int64_t M = obs.rows(), d = options_.embed_dim, N = options_.members;
-  const int64_t T = options_.fov * options_.fov;
+  const bool fold = member_weight.defined();
+  const int64_t dv = fold ? member_weight.size(2) : d;  // width of the values (and the output)
   const double scale = 1.0 / std::sqrt(static_cast<double>(d));
   const torch::Tensor e_lm = local_map_->forward(obs);                         // [M, d]
   const torch::Tensor e_gd = torch::relu(goal_dist_->forward(obs.goal_dist));  // [M, d]
@@ -85,27 +97,32 @@ Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) {
   //   score^h_gd[m] = (e_lm[m] (Wq^h)^T Wk^h) . e_gd[m].
   const torch::Tensor wq = query_->weight.view({N, d, d});  // [N, out, in]
   const torch::Tensor wk = key_->weight.view({N, d, d});
+  const torch::Tensor wv = value_->weight.view({N, d, d});
   const torch::Tensor qk = torch::bmm(wq.transpose(1, 2), wk);  // [N, d, d]
   const torch::Tensor score_gd =
       (torch::mm(e_lm, qk.permute({1, 0, 2}).reshape({d, N * d})).view({M, N, d}) *
        e_gd.unsqueeze(1))
           .sum(-1, /*keepdim=*/true) *
       scale;  // [M, N, 1]
-  const torch::Tensor v_gd = value_->forward(e_gd).view({M, N, d});
+  // Value map per head, [N, d_in, dv]: (Wv^h)^T, times W^h when folding.
+  const torch::Tensor value_map =
+      fold ? torch::bmm(wv.transpose(1, 2), member_weight) : wv.transpose(1, 2);
+  const torch::Tensor v_gd =
+      torch::mm(e_gd, value_map.permute({1, 0, 2}).reshape({d, N * dv})).view({M, N, dv});
   torch::Tensor index, valid;
   goal_token_index(obs, index, valid);
   const int64_t L = index.size(1);
   if (L == 0) {  // no local goal anywhere in the batch: e_gd is every row's only token
-    return Embedding{e_lm, v_gd.permute({1, 0, 2})};
+    return Embedding{e_lm, v_gd.permute({1, 0, 2}), fold};
   }
   const torch::Tensor e_tok = torch::relu(goal_token_->forward(offsets_));  // [T, d]
   const torch::Tensor k_tok = torch::matmul(wk, e_tok.t());                 // [N, d, T]
   const torch::Tensor key_table = torch::bmm(wq.transpose(1, 2), k_tok).transpose(1, 2);
   const torch::Tensor value_table =
-      value_->forward(e_tok).view({T, N, d}).permute({1, 0, 2});  // [N, T, d]
+      torch::matmul(e_tok, value_map);  // [T, d] x [N, d, dv] -> [N, T, dv]
   const torch::Tensor e_goal = table_attention(e_lm, key_table, value_table, score_gd.squeeze(-1),
                                                v_gd, index, obs.goal_count, scale);
-  return Embedding{e_lm, e_goal};  // e_goal: [N, M, d]
+  return Embedding{e_lm, e_goal, fold};  // e_goal: [N, M, dv]
 }
 
 FcEmbedderImpl::FcEmbedderImpl(const EmbedderOptions& o) : options_(o) {

@@ -16,7 +16,10 @@ namespace areq {
 
 struct Embedding {
   torch::Tensor shared;  // [M, shared_dim] or undefined
-  torch::Tensor member;  // [N, M, member_dim] or undefined
+  torch::Tensor member;  // [N, M, member_dim] or undefined; [N, M, hidden] when projected
+  // True when `member` is already the heads' member input layer applied (member W_in_member):
+  // the embedder folded the layer into a linear map it computes anyway.
+  bool member_projected = false;
 };
 
 struct EmbedderOptions {
@@ -30,6 +33,12 @@ struct EmbedderOptions {
 class EmbedderImpl : public torch::nn::Module {
  public:
   virtual Embedding forward(const ObsBatch& obs) = 0;
+  // The same embedding with the heads' member input layer `member_weight` ([N, member_dim,
+  // hidden]) folded in where that is exact and cheaper; the default does not fold.
+  virtual Embedding forward_projected(const ObsBatch& obs, const torch::Tensor& member_weight) {
+    (void)member_weight;
+    return forward(obs);
+  }
   virtual int64_t shared_dim() const = 0;
   virtual int64_t member_dim() const = 0;
 };
@@ -51,6 +60,10 @@ class AttentionEmbedderImpl : public EmbedderImpl {
  public:
   explicit AttentionEmbedderImpl(const EmbedderOptions& options);
   Embedding forward(const ObsBatch& obs) override;
+  // Head h's output is linear in the values, so its input layer W^h folds into them:
+  // e_goal^h W^h = sum_l a_l (V^h W^h)[l] + a_gd (e_gd (Wv^h)^T W^h); the value tables shrink or
+  // grow to the hidden width and one [M, d] x [d, N*hidden] GEMM replaces two.
+  Embedding forward_projected(const ObsBatch& obs, const torch::Tensor& member_weight) override;
   int64_t shared_dim() const override { return options_.embed_dim; }
   int64_t member_dim() const override { return options_.embed_dim; }
 
@@ -66,6 +79,8 @@ class AttentionEmbedderImpl : public EmbedderImpl {
   torch::nn::Linear goal_token_{nullptr}, goal_dist_{nullptr};
   torch::nn::Linear query_{nullptr}, key_{nullptr}, value_{nullptr};
   torch::Tensor offsets_;  // [fov*fov, 2]: every FOV offset, as the env encodes it
+
+  Embedding embed(const ObsBatch& obs, const torch::Tensor& member_weight);
 };
 
 class FcEmbedderImpl : public EmbedderImpl {

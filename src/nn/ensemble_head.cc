@@ -2,6 +2,7 @@
 #include "nn/ensemble_head.h"
 
 #include <cmath>
+#include <limits>
 
 namespace areq {
 
@@ -275,7 +276,7 @@ torch::Tensor EnsembleHeadImpl::initial_hidden(int64_t rows_per_step) const {
 }
 
 torch::Tensor EnsembleHeadImpl::forward(const torch::Tensor& shared, const torch::Tensor& member,
-                                        int64_t steps, torch::Tensor& h) {
+                                        int64_t steps, torch::Tensor& h, bool member_projected) {
   const int64_t N = options_.members, H = options_.hidden_dim;
   const int64_t rows = shared.defined() ? shared.size(0) : member.size(1);
   TORCH_CHECK(rows % steps == 0, "EnsembleHead: ", rows, " rows do not split into ", steps,
@@ -285,16 +286,55 @@ torch::Tensor EnsembleHeadImpl::forward(const torch::Tensor& shared, const torch
               h.sizes(), " does not match [", N, ", ", R, ", ", H, "]");
 
   // Input layer for every member and step: one GEMM for the shared part, one batched GEMM for
-  // the members' own parts.
+  // the members' own parts (none when the embedder folded it in).
   torch::Tensor x = b_in_;
   if (shared.defined())
     x = x + torch::mm(shared, w_in_shared_).view({rows, N, H}).permute({1, 0, 2});
-  if (member.defined()) x = x + torch::bmm(member, w_in_member_);
+  if (member.defined()) x = x + (member_projected ? member : torch::bmm(member, w_in_member_));
   x = torch::relu(x);                                             // [N, rows, H]
   const torch::Tensor gates_x = torch::baddbmm(b_ih_, x, w_ih_);  // [N, rows, 3H]
 
   const torch::Tensor all_h = gru_sequence(gates_x, h, w_hh_, b_hh_, steps);  // [N, rows, H]
   return torch::baddbmm(b_out_, all_h, w_out_);                               // [N, rows, A]
+}
+
+torch::Tensor EnsembleHeadImpl::forward_rows(const torch::Tensor& shared,
+                                             const torch::Tensor& member, int64_t steps,
+                                             int64_t rows_per_step,
+                                             const std::vector<torch::Tensor>& rows_per_member,
+                                             bool member_projected) {
+  torch::NoGradGuard no_grad;
+  const int64_t N = options_.members, H = options_.hidden_dim, R = rows_per_step;
+  TORCH_CHECK(static_cast<int64_t>(rows_per_member.size()) == N,
+              "EnsembleHead: ", rows_per_member.size(), " row sets for ", N, " members");
+  const auto options = b_in_.options();
+  torch::Tensor q = torch::full({N, steps * R, options_.n_actions},
+                                std::numeric_limits<float>::infinity(), options);
+  const torch::Tensor step_start = torch::arange(steps, options.dtype(torch::kLong)) * R;
+  for (int64_t k = 0; k < N; ++k) {
+    const torch::Tensor& mine = rows_per_member[static_cast<size_t>(k)];
+    const int64_t Rk = mine.numel();
+    if (Rk == 0) continue;
+    TORCH_CHECK(mine.min().item<int64_t>() >= 0 && mine.max().item<int64_t>() < R,
+                "EnsembleHead: member ", k, " rows outside [0, ", R, ")");
+    // Time-major rows of member k: step t's rows mine[0..Rk) at t * R.
+    const torch::Tensor index =
+        (step_start.unsqueeze(1) + mine.to(options.device()).unsqueeze(0)).flatten();
+    torch::Tensor x = b_in_[k];  // [1, H]
+    if (shared.defined())
+      x = x + torch::mm(shared.index_select(0, index), w_in_shared_.narrow(1, k * H, H));
+    if (member.defined()) {
+      const torch::Tensor part = member[k].index_select(0, index);
+      x = x + (member_projected ? part : torch::mm(part, w_in_member_[k]));
+    }
+    x = torch::relu(x);  // [steps*Rk, H]
+    const torch::Tensor gates_x = torch::addmm(b_ih_[k], x, w_ih_[k]).unsqueeze(0);  // [1, ., 3H]
+    torch::Tensor h = torch::zeros({1, Rk, H}, options);
+    const torch::Tensor all_h =
+        gru_sequence(gates_x, h, w_hh_.narrow(0, k, 1), b_hh_.narrow(0, k, 1), steps);
+    q[k].index_copy_(0, index, torch::addmm(b_out_[k], all_h[0], w_out_[k]));
+  }
+  return q;
 }
 
 }  // namespace areq

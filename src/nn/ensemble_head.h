@@ -7,6 +7,8 @@
 
 #include <torch/torch.h>
 
+#include <vector>
+
 namespace areq {
 
 struct EnsembleHeadOptions {
@@ -40,8 +42,20 @@ class EnsembleHeadImpl : public torch::nn::Module {
   // shared: [T * R, shared_dim] or undefined; member: [N, T * R, member_dim] or undefined;
   // rows time-major, R rows per time step. h: [N, R, hidden], replaced by the final state.
   // Returns Q [N, T * R, n_actions].
+  // With member_projected, `member` is [N, T * R, hidden]: the member input layer already applied
+  // (the embedder folded member_weight() into its own projection).
   torch::Tensor forward(const torch::Tensor& shared, const torch::Tensor& member, int64_t steps,
-                        torch::Tensor& h);
+                        torch::Tensor& h, bool member_projected = false);
+  // The same Q-values computed only where they are needed: member k on the rows
+  // rows_per_member[k] (int64 indices into one step's R rows) of every step, from a zero hidden
+  // state; every other entry of the result is +inf. No gradients (for the target network, whose
+  // member k is read only for the agents in its subsets, eq. 6).
+  torch::Tensor forward_rows(const torch::Tensor& shared, const torch::Tensor& member,
+                             int64_t steps, int64_t rows_per_step,
+                             const std::vector<torch::Tensor>& rows_per_member,
+                             bool member_projected = false);
+  // The member part of the input layer, [N, member_dim, hidden] (undefined without one).
+  const torch::Tensor& member_weight() const { return w_in_member_; }
 
   torch::Tensor initial_hidden(int64_t rows_per_step) const;
   const EnsembleHeadOptions& options() const { return options_; }

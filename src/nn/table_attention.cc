@@ -37,14 +37,17 @@ void check_inputs(const torch::Tensor& query, const torch::Tensor& key_table,
   const int64_t M = query.size(0), d = query.size(1), N = key_table.size(0);
   TORCH_CHECK(key_table.dim() == 3 && key_table.size(2) == d, "table_attention: key_table ",
               key_table.sizes(), " does not match [N, T, ", d, "]");
-  TORCH_CHECK(value_table.sizes() == key_table.sizes(), "table_attention: value_table ",
-              value_table.sizes(), " differs from key_table ", key_table.sizes());
+  TORCH_CHECK(value_table.dim() == 3 && value_table.size(0) == N &&
+                  value_table.size(1) == key_table.size(1),
+              "table_attention: value_table ", value_table.sizes(), " does not match [", N, ", ",
+              key_table.size(1), ", dv]");
+  const int64_t dv = value_table.size(2);
   TORCH_CHECK(extra_score.dim() == 2 && extra_score.size(0) == M && extra_score.size(1) == N,
               "table_attention: extra_score ", extra_score.sizes(), " is not [", M, ", ", N, "]");
   TORCH_CHECK(extra_value.dim() == 3 && extra_value.size(0) == M && extra_value.size(1) == N &&
-                  extra_value.size(2) == d,
+                  extra_value.size(2) == dv,
               "table_attention: extra_value ", extra_value.sizes(), " is not [", M, ", ", N, ", ",
-              d, "]");
+              dv, "]");
   TORCH_CHECK(index.dim() == 2 && index.size(0) == M && index.scalar_type() == torch::kLong,
               "table_attention: index must be int64 [", M, ", L], got ", index.sizes());
   TORCH_CHECK(count.dim() == 1 && count.size(0) == M && count.scalar_type() == torch::kLong,
@@ -61,10 +64,10 @@ class TableAttentionFunction : public torch::autograd::Function<TableAttentionFu
     value_table = value_table.contiguous(), extra_score = extra_score.contiguous();
     extra_value = extra_value.contiguous(), index = index.contiguous(), count = count.contiguous();
     const int64_t M = query.size(0), d = query.size(1), N = key_table.size(0);
-    const int64_t T = key_table.size(1), L = index.size(1);
+    const int64_t T = key_table.size(1), L = index.size(1), dv = value_table.size(2);
     // attn[m, h, 0..count) are the token weights, attn[m, h, L] the extra token's weight.
     torch::Tensor attn = torch::zeros({M, N, L + 1}, query.options());
-    torch::Tensor out = torch::zeros({N, M, d}, query.options());
+    torch::Tensor out = torch::zeros({N, M, dv}, query.options());
     const float *q = query.data_ptr<float>(), *K = key_table.data_ptr<float>();
     const float *V = value_table.data_ptr<float>(), *es = extra_score.data_ptr<float>();
     const float* ev = extra_value.data_ptr<float>();
@@ -92,12 +95,12 @@ class TableAttentionFunction : public torch::autograd::Function<TableAttentionFu
         float total = a[L];
         for (int64_t l = 0; l < c; ++l) total += (a[l] = std::exp(a[l] - top));
         const float inv = 1.0f / total;
-        float* o = o_all + (h * M + m) * d;
+        float* o = o_all + (h * M + m) * dv;
         a[L] *= inv;
-        axpy(a[L], ev + (m * N + h) * d, o, d);
+        axpy(a[L], ev + (m * N + h) * dv, o, dv);
         for (int64_t l = 0; l < c; ++l) {
           a[l] *= inv;
-          axpy(a[l], V + (h * T + row_idx[l]) * d, o, d);
+          axpy(a[l], V + (h * T + row_idx[l]) * dv, o, dv);
         }
       }
     }
@@ -112,9 +115,9 @@ class TableAttentionFunction : public torch::autograd::Function<TableAttentionFu
                         &extra_value = saved[3], &index = saved[4], &count = saved[5],
                         &attn = saved[6];
     const float scale = static_cast<float>(ctx->saved_data["scale"].toDouble());
-    const torch::Tensor g_out = grads[0].contiguous();  // [N, M, d]
+    const torch::Tensor g_out = grads[0].contiguous();  // [N, M, dv]
     const int64_t M = query.size(0), d = query.size(1), N = key_table.size(0);
-    const int64_t T = key_table.size(1), L = index.size(1);
+    const int64_t T = key_table.size(1), L = index.size(1), dv = value_table.size(2);
     torch::Tensor d_query = torch::zeros_like(query);
     torch::Tensor d_key = torch::zeros_like(key_table);
     torch::Tensor d_value = torch::zeros_like(value_table);
@@ -133,21 +136,21 @@ class TableAttentionFunction : public torch::autograd::Function<TableAttentionFu
       const int64_t* row_idx = idx + m * L;
       for (int64_t h = 0; h < N; ++h) {
         const float* a = a_all + (m * N + h) * (L + 1);
-        const float* g = g_all + (h * M + m) * d;
+        const float* g = g_all + (h * M + m) * dv;
         // Weight gradients da_j = g . v_j, then through the softmax: ds_j = a_j (da_j - a . da).
-        const float da_extra = dot(g, ev + (m * N + h) * d, d);
+        const float da_extra = dot(g, ev + (m * N + h) * dv, dv);
         float mean = a[L] * da_extra;
         for (int64_t l = 0; l < c; ++l) {
-          ds[l] = dot(g, V + (h * T + row_idx[l]) * d, d);
+          ds[l] = dot(g, V + (h * T + row_idx[l]) * dv, dv);
           mean += a[l] * ds[l];
         }
         des[m * N + h] = a[L] * (da_extra - mean);
-        float* dev_row = dev + (m * N + h) * d;
-        for (int64_t i = 0; i < d; ++i) dev_row[i] = a[L] * g[i];
+        float* dev_row = dev + (m * N + h) * dv;
+        for (int64_t i = 0; i < dv; ++i) dev_row[i] = a[L] * g[i];
         for (int64_t l = 0; l < c; ++l) {
           const int64_t cell = row_idx[l];
           const float s = a[l] * (ds[l] - mean) * scale;
-          axpy(a[l], g, dV + (h * T + cell) * d, d);
+          axpy(a[l], g, dV + (h * T + cell) * dv, dv);
           axpy(s, K + (h * T + cell) * d, dq + m * d, d);
           axpy(s, q + m * d, dK + (h * T + cell) * d, d);
         }

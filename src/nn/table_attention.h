@@ -19,9 +19,10 @@
 
 namespace areq {
 
-// query [M, d], key_table and value_table [N, T, d], extra_score [M, N] (already scaled),
-// extra_value [M, N, d], index [M, L] int64 (cells in [0, T); entries at l >= count[m] are
-// ignored), count [M] int64 in [0, L]. Returns [N, M, d].
+// query [M, d], key_table [N, T, d], value_table [N, T, dv], extra_score [M, N] (already
+// scaled), extra_value [M, N, dv], index [M, L] int64 (cells in [0, T); entries at l >= count[m]
+// are ignored), count [M] int64 in [0, L]. Returns [N, M, dv]. (dv may differ from d: the
+// attention embedder folds the heads' input layer into the values.)
 torch::Tensor table_attention(const torch::Tensor& query, const torch::Tensor& key_table,
                               const torch::Tensor& value_table, const torch::Tensor& extra_score,
                               const torch::Tensor& extra_value, const torch::Tensor& index,

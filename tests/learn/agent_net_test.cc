@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <string>
@@ -340,6 +341,81 @@ TEST(AgentNet, EnsembleMembersAreIndependent) {
     EXPECT_TRUE(torch::equal(before[0], after[0])) << kind;
     EXPECT_TRUE(torch::equal(before[2], after[2])) << kind;
     EXPECT_FALSE(torch::allclose(before[1], after[1])) << kind;
+  }
+}
+
+// The attention embedder folds the heads' member input layer into its values (nn/embedders.h):
+// the folded and the plain computation give the same Q-values and the same parameter gradients,
+// with a hidden width (6) other than the embedding width (8).
+TEST(AgentNet, FoldedMemberInputLayerMatchesThePlainOne) {
+  torch::manual_seed(11);
+  const int64_t N = 3, steps = 3, R = 4;
+  AttentionEmbedderImpl embedder(embedder_options(N));
+  EnsembleHeadOptions ho;
+  ho.members = N;
+  ho.shared_dim = embedder.shared_dim();
+  ho.member_dim = embedder.member_dim();
+  ho.hidden_dim = 6;
+  ho.n_actions = 5;
+  EnsembleHead head(ho);
+  const ObsBatch obs = random_obs(steps * R);
+  ASSERT_GT(obs.goal_count.sum().item<int64_t>(), 0);
+  const torch::Tensor upstream = torch::randn({N, steps * R, 5});
+  std::vector<torch::Tensor> params = embedder.parameters();
+  for (const auto& p : head->parameters()) params.push_back(p);
+  auto run = [&](bool fold, std::vector<torch::Tensor>& grads) {
+    for (auto& p : params) p.mutable_grad() = torch::Tensor();
+    const Embedding e =
+        fold ? embedder.forward_projected(obs, head->member_weight()) : embedder.forward(obs);
+    EXPECT_EQ(e.member_projected, fold);
+    EXPECT_EQ(e.member.size(2), fold ? 6 : 8);
+    torch::Tensor h = head->initial_hidden(R);
+    const torch::Tensor q = head->forward(e.shared, e.member, steps, h, e.member_projected);
+    (q * upstream).sum().backward();
+    grads.clear();
+    for (auto& p : params) grads.push_back(p.grad().clone());
+    return q.detach();
+  };
+  std::vector<torch::Tensor> g_plain, g_fold;
+  const torch::Tensor q_plain = run(false, g_plain);
+  const torch::Tensor q_fold = run(true, g_fold);
+  EXPECT_TRUE(torch::allclose(q_plain, q_fold, 1e-5, 1e-6)) << (q_plain - q_fold).abs().max();
+  ASSERT_EQ(g_plain.size(), g_fold.size());
+  for (size_t i = 0; i < g_plain.size(); ++i)
+    EXPECT_TRUE(torch::allclose(g_plain[i], g_fold[i], 1e-4, 1e-6))
+        << "parameter " << i << ": " << (g_plain[i] - g_fold[i]).abs().max();
+}
+
+// forward_rows computes member k only on its rows of each step: those entries equal the full
+// forward's (from the same zero hidden state), every other entry is +inf, for every kind; an
+// empty row set leaves its member all +inf.
+TEST(AgentNet, ForwardRowsMatchesTheFullForwardOnTheChosenRows) {
+  torch::manual_seed(12);
+  const int64_t N = 3, steps = 4, R = 6;
+  const std::vector<std::vector<int64_t>> chosen = {{0, 2, 3}, {}, {1, 2, 4, 5}};
+  for (const std::string& kind : agent_kinds()) {
+    AgentNet net(net_options(kind, N));
+    const ObsBatch obs = random_obs(steps * R, 3);
+    torch::Tensor h = net->initial_hidden(R);
+    const torch::Tensor full = net->forward(obs, steps, h).detach();
+    std::vector<torch::Tensor> rows;
+    for (const auto& c : chosen) rows.push_back(torch::tensor(c, torch::kLong));
+    const torch::Tensor part = net->forward_rows(obs, steps, R, rows);
+    ASSERT_EQ(part.sizes(), full.sizes()) << kind;
+    EXPECT_FALSE(part.requires_grad()) << kind;
+    for (int64_t k = 0; k < N; ++k)
+      for (int64_t t = 0; t < steps; ++t)
+        for (int64_t r = 0; r < R; ++r) {
+          const auto& c = chosen[static_cast<size_t>(k)];
+          const torch::Tensor got = part[k][t * R + r];
+          if (std::find(c.begin(), c.end(), r) != c.end()) {
+            EXPECT_TRUE(torch::allclose(got, full[k][t * R + r], 1e-5, 1e-6))
+                << kind << " member " << k << " step " << t << " row " << r;
+          } else {
+            EXPECT_TRUE(torch::isinf(got).all().item<bool>())
+                << kind << " member " << k << " step " << t << " row " << r;
+          }
+        }
   }
 }
 

@@ -36,13 +36,14 @@ struct Inputs {
   torch::Tensor query, key_table, value_table, extra_score, extra_value, index, count;
 };
 
-Inputs random_inputs(int64_t M, int64_t N, int64_t T, int64_t d, int64_t L) {
+// Keys of width d, values of width dv.
+Inputs random_inputs(int64_t M, int64_t N, int64_t T, int64_t d, int64_t L, int64_t dv) {
   Inputs in;
   in.query = torch::randn({M, d}, torch::kFloat64);
   in.key_table = torch::randn({N, T, d}, torch::kFloat64);
-  in.value_table = torch::randn({N, T, d}, torch::kFloat64);
+  in.value_table = torch::randn({N, T, dv}, torch::kFloat64);
   in.extra_score = torch::randn({M, N}, torch::kFloat64);
-  in.extra_value = torch::randn({M, N, d}, torch::kFloat64);
+  in.extra_value = torch::randn({M, N, dv}, torch::kFloat64);
   in.index = torch::randint(0, T, {M, L}, torch::kLong);
   in.count = torch::randint(0, L + 1, {M}, torch::kLong);
   in.count[0] = 0;  // only the extra token
@@ -70,9 +71,10 @@ Result run(bool sparse, const Inputs& in, const torch::Tensor& upstream, double 
 
 TEST(TableAttention, SparseLoopsMatchDenseFormulationAndGradients) {
   torch::manual_seed(7);
-  const int64_t M = 23, N = 3, T = 9, d = 13, L = 5;  // d not a multiple of 8: the dot's tail
-  const Inputs in = random_inputs(M, N, T, d, L);
-  const torch::Tensor upstream = torch::randn({N, M, d}, torch::kFloat64);
+  // d and dv not multiples of 8 (the dot's tail), and values narrower than keys.
+  const int64_t M = 23, N = 3, T = 9, d = 13, L = 5, dv = 11;
+  const Inputs in = random_inputs(M, N, T, d, L, dv);
+  const torch::Tensor upstream = torch::randn({N, M, dv}, torch::kFloat64);
   const double scale = 0.37;
   const Result a = run(true, in, upstream, scale);
   const Result e = run(false, in, upstream, scale);
@@ -90,7 +92,7 @@ TEST(TableAttention, SparseLoopsMatchDenseFormulationAndGradients) {
 }
 
 TEST(TableAttention, RejectsCountsAndIndicesOutOfRange) {
-  Inputs in = random_inputs(4, 2, 6, 8, 3);
+  Inputs in = random_inputs(4, 2, 6, 8, 3, 8);
   auto to_float = [](const torch::Tensor& t) { return t.to(torch::kFloat32); };
   auto call = [&] {
     table_attention(to_float(in.query), to_float(in.key_table), to_float(in.value_table),

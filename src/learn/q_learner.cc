@@ -105,23 +105,12 @@ torch::Tensor QLearner::ensemble_target_double(const torch::Tensor& target_q,
       .squeeze(-1);
 }
 
-ObsBatch QLearner::first_steps(const ObsBatch& obs, int64_t steps, int64_t R) {
-  auto rows = [&](const torch::Tensor& x) { return x.defined() ? x.narrow(0, 0, steps * R) : x; };
-  return ObsBatch{rows(obs.local_map), rows(obs.local_goals), rows(obs.goal_count),
-                  rows(obs.goal_dist), rows(obs.extra)};
-}
-
 torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t R) {
   torch::Tensor h = net->initial_hidden(R);
   if (!per_step_forward_) return net->forward(obs, steps, h);
   std::vector<torch::Tensor> out;
-  auto rows = [&](const torch::Tensor& x, int64_t t) {
-    return x.defined() ? x.narrow(0, t * R, R) : x;
-  };
   for (int64_t t = 0; t < steps; ++t) {
-    const ObsBatch step{rows(obs.local_map, t), rows(obs.local_goals, t), rows(obs.goal_count, t),
-                        rows(obs.goal_dist, t), rows(obs.extra, t)};
-    out.push_back(net->forward(step, 1, h));
+    out.push_back(net->forward(obs.narrow_rows(t * R, R), 1, h));
   }
   return torch::cat(out, 1);
 }
@@ -161,7 +150,7 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   // The online Q of the last (next-state) step is needed only to pick double-Q actions.
   const int64_t online_steps = config_.double_q ? T + 1 : T;
   const torch::Tensor q =
-      agent_q(agent_, first_steps(obs, online_steps, B * n), online_steps, B * n)
+      agent_q(agent_, obs.narrow_rows(0, online_steps * B * n), online_steps, B * n)
           .view({N, online_steps, B, n, A});
   const torch::Tensor q_now = q.narrow(1, 0, T);
   const torch::Tensor q_taken =

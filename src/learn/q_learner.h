@@ -87,8 +87,6 @@ class QLearner {
   // subset (subsets [N, n]) holds it; the entries no subset reads are +inf.
   torch::Tensor target_q(const ObsBatch& obs, int64_t steps, int64_t B,
                          const torch::Tensor& subsets);
-  // The first `steps` steps of time-major rows (R per step).
-  static ObsBatch first_steps(const ObsBatch& obs, int64_t steps, int64_t rows_per_step);
 };
 
 }  // namespace areq

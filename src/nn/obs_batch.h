@@ -14,6 +14,12 @@ struct ObsBatch {
   torch::Tensor extra;        // [M, E] float (one-hot agent id / last action) or undefined
 
   int64_t rows() const { return local_map.size(0); }
+  // Rows [start, start + length) of every field (views, no copies): with time-major rows of R
+  // per step, narrow_rows(t * R, R) is step t and narrow_rows(0, steps * R) the first steps.
+  ObsBatch narrow_rows(int64_t start, int64_t length) const {
+    auto cut = [&](const torch::Tensor& x) { return x.defined() ? x.narrow(0, start, length) : x; };
+    return ObsBatch{cut(local_map), cut(local_goals), cut(goal_count), cut(goal_dist), cut(extra)};
+  }
 };
 
 }  // namespace areq

@@ -38,16 +38,6 @@ ObsBatch random_obs(int64_t rows, int64_t extra_dim = 0) {
   return obs;
 }
 
-ObsBatch slice_rows(const ObsBatch& obs, int64_t start, int64_t length) {
-  ObsBatch out;
-  out.local_map = obs.local_map.narrow(0, start, length);
-  out.local_goals = obs.local_goals.narrow(0, start, length);
-  out.goal_count = obs.goal_count.narrow(0, start, length);
-  out.goal_dist = obs.goal_dist.narrow(0, start, length);
-  if (obs.extra.defined()) out.extra = obs.extra.narrow(0, start, length);
-  return out;
-}
-
 AgentNetOptions net_options(const std::string& kind, int64_t members) {
   AgentNetOptions o;
   o.kind = kind;
@@ -209,14 +199,14 @@ TEST(AgentNet, SequenceEqualsStepByStepWithCarriedHiddenState) {
     const torch::Tensor q_all = net->forward(obs, T, h_all);
     torch::Tensor h = net->initial_hidden(R);
     for (int64_t t = 0; t < T; ++t) {
-      const torch::Tensor q_t = net->forward(slice_rows(obs, t * R, R), 1, h);
+      const torch::Tensor q_t = net->forward(obs.narrow_rows(t * R, R), 1, h);
       EXPECT_TRUE(torch::allclose(q_t, q_all.narrow(1, t * R, R), 1e-5, 1e-6))
           << kind << " step " << t;
     }
     EXPECT_TRUE(torch::allclose(h, h_all, 1e-5, 1e-6)) << kind;
     // The hidden state matters: from a zero state the last step gives other values.
     torch::Tensor h0 = net->initial_hidden(R);
-    const torch::Tensor fresh = net->forward(slice_rows(obs, (T - 1) * R, R), 1, h0);
+    const torch::Tensor fresh = net->forward(obs.narrow_rows((T - 1) * R, R), 1, h0);
     EXPECT_FALSE(torch::allclose(fresh, q_all.narrow(1, (T - 1) * R, R), 1e-5, 1e-6)) << kind;
   }
 }

@@ -4,6 +4,7 @@
 #include <torch/csrc/autograd/profiler.h>
 #include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -39,21 +40,35 @@ double median_ms(int warmup, int iters, Fn fn) {
   return median(ms);
 }
 
+// CPU time this process has used, in ms: with one torch and one BLAS thread it is the update's
+// busy time, which other processes on the machine do not stretch the way they stretch wall time.
+double process_cpu_ms() {
+  timespec ts{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+struct UpdateTimes {
+  double wall_ms = 0.0, cpu_ms = 0.0;  // medians
+};
+
 // Medians of several updates timed in turns (a, b, c, a, b, c, ...), so that a slow spell of
 // the machine hits every variant alike and the ratios stay meaningful.
-std::vector<double> interleaved_median_ms(int warmup, int iters,
-                                          const std::vector<std::function<void()>>& fns) {
+std::vector<UpdateTimes> interleaved_medians(int warmup, int iters,
+                                             const std::vector<std::function<void()>>& fns) {
   for (int i = 0; i < warmup; ++i)
     for (const auto& fn : fns) fn();
-  std::vector<std::vector<double>> ms(fns.size());
+  std::vector<std::vector<double>> wall(fns.size()), cpu(fns.size());
   for (int i = 0; i < iters; ++i)
     for (size_t k = 0; k < fns.size(); ++k) {
+      const double c0 = process_cpu_ms();
       const auto t0 = Clock::now();
       fns[k]();
-      ms[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      wall[k].push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count());
+      cpu[k].push_back(process_cpu_ms() - c0);
     }
-  std::vector<double> out;
-  for (const auto& m : ms) out.push_back(median(m));
+  std::vector<UpdateTimes> out;
+  for (size_t k = 0; k < fns.size(); ++k) out.push_back({median(wall[k]), median(cpu[k])});
   return out;
 }
 
@@ -98,8 +113,8 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     std::vector<std::function<void()>> variants = {[&] { learner.train(batch); }};
     if (opt.naive) variants.push_back([&] { naive.train(batch); });
     if (opt.pymarl) variants.push_back([&] { pymarl->train(batch); });
-    const std::vector<double> times = interleaved_median_ms(opt.warmup, opt.iters, variants);
-    const double ms = times[0];
+    const std::vector<UpdateTimes> times = interleaved_medians(opt.warmup, opt.iters, variants);
+    const double ms = times[0].wall_ms, cpu_ms = times[0].cpu_ms;
     if (!opt.profile.empty()) {
       torch::autograd::profiler::RecordProfile guard(opt.profile);
       learner.train(batch);
@@ -121,24 +136,30 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"blas_threads", blas_threads()},
         {"iters", opt.iters},
         {"ms_per_update", ms},
+        {"cpu_ms_per_update", cpu_ms},
         {"gflop_per_update", gflop},
         {"gemm_gflops", gemm},
         {"achieved_gflops", gflop / (ms * 1e-3)},
         {"efficiency", gflop / (ms * 1e-3) / gemm}};
     size_t next = 1;
     if (opt.naive) {
-      const double naive_ms = times[next++];
-      line["naive_ms_per_update"] = naive_ms;
-      line["speedup_vs_naive"] = naive_ms / ms;
+      const UpdateTimes naive_t = times[next++];
+      line["naive_ms_per_update"] = naive_t.wall_ms;
+      line["naive_cpu_ms_per_update"] = naive_t.cpu_ms;
+      line["speedup_vs_naive"] = naive_t.wall_ms / ms;
+      line["cpu_speedup_vs_naive"] = naive_t.cpu_ms / cpu_ms;
     }
     if (opt.pymarl) {
-      const double pymarl_ms = times[next++];
+      const UpdateTimes pymarl_t = times[next++];
+      const double pymarl_ms = pymarl_t.wall_ms;
       const double pymarl_gflop = pymarl_update_gflop(config, spec, B, T);
       line["pymarl_qmix_ms_per_update"] = pymarl_ms;
       line["pymarl_qmix_gflop_per_update"] = pymarl_gflop;
       line["pymarl_qmix_efficiency"] = pymarl_gflop / (pymarl_ms * 1e-3) / gemm;
       line["pymarl_qmix_input_dim"] = pymarl->input_dim();
+      line["pymarl_qmix_cpu_ms_per_update"] = pymarl_t.cpu_ms;
       line["speedup_vs_pymarl_qmix"] = pymarl_ms / ms;
+      line["cpu_speedup_vs_pymarl_qmix"] = pymarl_t.cpu_ms / cpu_ms;
     }
     out << line.dump() << std::endl;
   }

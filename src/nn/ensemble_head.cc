@@ -38,56 +38,63 @@ bool fused_cpu(const torch::Tensor& x) {
 }
 
 // The element-wise parts of one forward step for one member's R rows; x and g are the input
-// and hidden projections [R, 3H] (gates r, z, n). `__restrict` lets the compiler vectorise.
-// Pre-activations of r and z.
-void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* __restrict g,
-                  float* __restrict r, float* __restrict z) {
+// and hidden projections [R, 3H] (gates r, z, n), bx the input bias [3H]. `__restrict` lets the
+// compiler vectorise. Pre-activations of r and z.
+void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
+                  const float* __restrict g, float* __restrict r, float* __restrict z) {
   for (int64_t row = 0; row < R; ++row)
     for (int64_t j = 0; j < H; ++j) {
-      r[row * H + j] = x[row * 3 * H + j] + g[row * 3 * H + j];
-      z[row * H + j] = x[row * 3 * H + H + j] + g[row * 3 * H + H + j];
+      r[row * H + j] = x[row * 3 * H + j] + bx[j] + g[row * 3 * H + j];
+      z[row * H + j] = x[row * 3 * H + H + j] + bx[H + j] + g[row * 3 * H + H + j];
     }
 }
 
-// Pre-activation of n (x_n + r * g_n); g_n is kept for the backward.
-void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict g,
-                const float* __restrict r, float* __restrict n, float* __restrict ghn) {
+// Pre-activation of n (x_n + b_n + r * g_n); g_n is kept for the backward.
+void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
+                const float* __restrict g, const float* __restrict r, float* __restrict n,
+                float* __restrict ghn) {
   for (int64_t row = 0; row < R; ++row)
     for (int64_t j = 0; j < H; ++j) {
       const float gn = g[row * 3 * H + 2 * H + j];
       ghn[row * H + j] = gn;
-      n[row * H + j] = x[row * 3 * H + 2 * H + j] + r[row * H + j] * gn;
+      n[row * H + j] = x[row * 3 * H + 2 * H + j] + bx[2 * H + j] + r[row * H + j] * gn;
     }
 }
 
-// h = n + z (h_prev - n); h_prev is kept for the backward.
+// h = n + z (h_prev - n), written to the sequence and to the next step's state; h_prev is kept
+// for the backward.
 void gru_update(int64_t size, const float* __restrict h, const float* __restrict z,
-                const float* __restrict n, float* __restrict h_prev, float* __restrict out) {
+                const float* __restrict n, float* __restrict h_prev, float* __restrict out,
+                float* __restrict h_next) {
   for (int64_t i = 0; i < size; ++i) {
     h_prev[i] = h[i];
-    out[i] = n[i] + z[i] * (h[i] - n[i]);
+    const float value = n[i] + z[i] * (h[i] - n[i]);
+    out[i] = value;
+    h_next[i] = value;
   }
 }
 
 // Forward recurrence without autograd; fills `store` when given. Returns [N, steps, R, H].
-torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
-                               const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps,
-                               GruStepStore* store) {
+torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                               torch::Tensor& h, const torch::Tensor& w_hh,
+                               const torch::Tensor& b_hh, int64_t steps, GruStepStore* store) {
   torch::NoGradGuard no_grad;
   const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
   const torch::Tensor gx = gates_x.contiguous().view({N, steps, R, 3 * H});
+  const torch::Tensor bx = b_ih.contiguous();  // [N, 1, 3H]
   torch::Tensor all_h = torch::empty({N, steps, R, H}, h.options());
   GruStepStore local;
   GruStepStore& st = store ? *store : local;
   const int64_t kept = store ? steps : 1;  // without a store, one step of scratch space
   for (torch::Tensor* t : {&st.h_prev, &st.r, &st.z, &st.n, &st.ghn})
     *t = torch::empty({N, kept, R, H}, h.options());
-  h = h.contiguous();
+  h = h.contiguous().clone();  // updated in place below: must not be the caller's tensor
+  torch::Tensor h_next = torch::empty_like(h);
   for (int64_t t = 0; t < steps; ++t) {
     const int64_t k = store ? t : 0;
     const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh).contiguous();  // [N, R, 3H]
     if (!fused_cpu(h)) {
-      const torch::Tensor xt = gx.select(1, t);
+      const torch::Tensor xt = gx.select(1, t) + bx;
       const torch::Tensor r = torch::sigmoid(xt.narrow(2, 0, H) + gh.narrow(2, 0, H));
       const torch::Tensor z = torch::sigmoid(xt.narrow(2, H, H) + gh.narrow(2, H, H));
       const torch::Tensor ghn = gh.narrow(2, 2 * H, H);
@@ -102,21 +109,21 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
       continue;
     }
     const float* ghp = gh.data_ptr<float>();
+    const float* bxp = bx.data_ptr<float>();
     for (int64_t m = 0; m < N; ++m)
-      gru_gates_rz(R, H, block(gx, m, t), ghp + m * R * 3 * H, block(st.r, m, k),
+      gru_gates_rz(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, block(st.r, m, k),
                    block(st.z, m, k));
     st.r.select(1, k).sigmoid_();
     st.z.select(1, k).sigmoid_();
     for (int64_t m = 0; m < N; ++m)
-      gru_gate_n(R, H, block(gx, m, t), ghp + m * R * 3 * H, block(st.r, m, k), block(st.n, m, k),
-                 block(st.ghn, m, k));
+      gru_gate_n(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, block(st.r, m, k),
+                 block(st.n, m, k), block(st.ghn, m, k));
     st.n.select(1, k).tanh_();
     for (int64_t m = 0; m < N; ++m)
       gru_update(R * H, h.data_ptr<float>() + m * R * H, block(st.z, m, k), block(st.n, m, k),
-                 block(st.h_prev, m, k), block(all_h, m, t));
-    h = all_h.select(1, t).contiguous();
+                 block(st.h_prev, m, k), block(all_h, m, t), h_next.data_ptr<float>() + m * R * H);
+    std::swap(h, h_next);
   }
-  h = h.clone();  // own storage: the last state must not alias the returned sequence
   return all_h;
 }
 
@@ -124,13 +131,14 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, torch::Tensor& h,
 // gradient d = dh + upstream of the step's output, the gradients of the gate pre-activations
 // with respect to the input projections (gx) and the hidden projections (gh, whose n part is
 // scaled by r), and the part of dh_{t-1} that does not go through W_hh (direct = d z).
-// `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
+// The bias gradients are summed on the way: sum_x += the rows of gx, sum_h += the rows of gh
+// (both [3H]). `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
 template <bool kUpstream>
 void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const float* __restrict up,
                        const float* __restrict r, const float* __restrict z,
                        const float* __restrict n, const float* __restrict ghn,
                        const float* __restrict hp, float* __restrict direct, float* __restrict gx,
-                       float* __restrict gh) {
+                       float* __restrict gh, float* __restrict sum_x, float* __restrict sum_h) {
   for (int64_t row = 0; row < R; ++row) {
     float* __restrict gxr = gx + row * 3 * H;
     float* __restrict ghr = gh + row * 3 * H;
@@ -147,6 +155,12 @@ void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const f
       ghr[H + j] = dz;
       ghr[2 * H + j] = dn * r[i];
       direct[i] = d * z[i];
+      sum_x[j] += dr;
+      sum_x[H + j] += dz;
+      sum_x[2 * H + j] += dn;
+      sum_h[j] += dr;
+      sum_h[H + j] += dz;
+      sum_h[2 * H + j] += dn * r[i];
     }
   }
 }
@@ -154,11 +168,12 @@ void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const f
 class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction> {
  public:
   // Returns {all hidden states [N, steps*R, H], last hidden state [N, R, H]}.
-  static variable_list forward(AutogradContext* ctx, torch::Tensor gates_x, torch::Tensor h0,
-                               torch::Tensor w_hh, torch::Tensor b_hh, int64_t steps) {
+  static variable_list forward(AutogradContext* ctx, torch::Tensor gates_x, torch::Tensor b_ih,
+                               torch::Tensor h0, torch::Tensor w_hh, torch::Tensor b_hh,
+                               int64_t steps) {
     GruStepStore store;
-    torch::Tensor h = h0.clone();
-    const torch::Tensor all_h = gru_forward_loop(gates_x, h, w_hh, b_hh, steps, &store);
+    torch::Tensor h = h0;  // the loop works on its own copy
+    const torch::Tensor all_h = gru_forward_loop(gates_x, b_ih, h, w_hh, b_hh, steps, &store);
     ctx->save_for_backward({w_hh, store.h_prev, store.r, store.z, store.n, store.ghn});
     ctx->saved_data["steps"] = steps;
     return {all_h.view({h.size(0), -1, h.size(2)}), h};
@@ -177,6 +192,8 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
     torch::Tensor d_gx = torch::empty({N, steps, R, 3 * H}, h_prev.options());
     torch::Tensor d_gh = torch::empty({N, steps, R, 3 * H}, h_prev.options());
     torch::Tensor dh_direct = torch::empty({N, R, H}, h_prev.options());
+    torch::Tensor d_b_ih = torch::zeros({N, 1, 3 * H}, h_prev.options());
+    torch::Tensor d_b_hh = torch::zeros({N, 1, 3 * H}, h_prev.options());
     const torch::Tensor w_hh_t = w_hh.transpose(1, 2);
     const bool fused = fused_cpu(dh);
     for (int64_t t = steps - 1; t >= 0; --t) {
@@ -203,42 +220,49 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
         const float *r = block(r_all, m, t), *z = block(z_all, m, t), *n = block(n_all, m, t);
         const float *ghn = block(ghn_all, m, t), *hp = block(h_prev, m, t);
         float *gx = block(d_gx, m, t), *gh = block(d_gh, m, t);
+        float* sum_x = d_b_ih.data_ptr<float>() + m * 3 * H;
+        float* sum_h = d_b_hh.data_ptr<float>() + m * 3 * H;
         if (up)
-          gru_step_backward<true>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh);
+          gru_step_backward<true>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh, sum_x, sum_h);
         else
-          gru_step_backward<false>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh);
+          gru_step_backward<false>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh, sum_x, sum_h);
       }
       dh = torch::baddbmm(dh_direct, gh_t, w_hh_t);  // contiguous, fresh
     }
     const torch::Tensor d_gh_rows = d_gh.view({N, steps * R, 3 * H});
+    const torch::Tensor d_gx_rows = d_gx.view({N, steps * R, 3 * H});
     const torch::Tensor d_w_hh =
         torch::bmm(h_prev.view({N, steps * R, H}).transpose(1, 2), d_gh_rows);
-    const torch::Tensor d_b_hh = d_gh_rows.sum(1, /*keepdim=*/true);
-    return {d_gx.view({N, steps * R, 3 * H}), dh, d_w_hh, d_b_hh, torch::Tensor()};
+    if (!fused) {  // the fused loop summed them on the way
+      d_b_ih = d_gx_rows.sum(1, /*keepdim=*/true);
+      d_b_hh = d_gh_rows.sum(1, /*keepdim=*/true);
+    }
+    return {d_gx_rows, d_b_ih, dh, d_w_hh, d_b_hh, torch::Tensor()};
   }
 };
 
 }  // namespace
 
-torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h,
-                           const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps) {
-  const bool needs_grad =
-      torch::GradMode::is_enabled() && (gates_x.requires_grad() || h.requires_grad() ||
-                                        w_hh.requires_grad() || b_hh.requires_grad());
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                           torch::Tensor& h, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                           int64_t steps) {
+  const bool needs_grad = torch::GradMode::is_enabled() &&
+                          (gates_x.requires_grad() || b_ih.requires_grad() || h.requires_grad() ||
+                           w_hh.requires_grad() || b_hh.requires_grad());
   if (!needs_grad) {
-    const torch::Tensor all_h = gru_forward_loop(gates_x, h, w_hh, b_hh, steps, nullptr);
+    const torch::Tensor all_h = gru_forward_loop(gates_x, b_ih, h, w_hh, b_hh, steps, nullptr);
     return all_h.view({h.size(0), -1, h.size(2)});
   }
-  const variable_list out = GruSequenceFunction::apply(gates_x, h, w_hh, b_hh, steps);
+  const variable_list out = GruSequenceFunction::apply(gates_x, b_ih, h, w_hh, b_hh, steps);
   h = out[1];
   return out[0];
 }
 
-torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, torch::Tensor& h,
-                                    const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                                    int64_t steps) {
+torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                                    torch::Tensor& h, const torch::Tensor& w_hh,
+                                    const torch::Tensor& b_hh, int64_t steps) {
   const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
-  std::vector<torch::Tensor> xs = gates_x.view({N, steps, R, 3 * H}).unbind(1);
+  std::vector<torch::Tensor> xs = (gates_x + b_ih).view({N, steps, R, 3 * H}).unbind(1);
   std::vector<torch::Tensor> hs;
   for (int64_t t = 0; t < steps; ++t) {
     const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh);
@@ -291,11 +315,11 @@ torch::Tensor EnsembleHeadImpl::forward(const torch::Tensor& shared, const torch
   if (shared.defined())
     x = x + torch::mm(shared, w_in_shared_).view({rows, N, H}).permute({1, 0, 2});
   if (member.defined()) x = x + (member_projected ? member : torch::bmm(member, w_in_member_));
-  x = torch::relu(x);                                             // [N, rows, H]
-  const torch::Tensor gates_x = torch::baddbmm(b_ih_, x, w_ih_);  // [N, rows, 3H]
+  x = torch::relu(x);                                  // [N, rows, H]
+  const torch::Tensor gates_x = torch::bmm(x, w_ih_);  // [N, rows, 3H], b_ih added in the loop
 
-  const torch::Tensor all_h = gru_sequence(gates_x, h, w_hh_, b_hh_, steps);  // [N, rows, H]
-  return torch::baddbmm(b_out_, all_h, w_out_);                               // [N, rows, A]
+  const torch::Tensor all_h = gru_sequence(gates_x, b_ih_, h, w_hh_, b_hh_, steps);  // [N, rows, H]
+  return torch::baddbmm(b_out_, all_h, w_out_);                                      // [N, rows, A]
 }
 
 torch::Tensor EnsembleHeadImpl::forward_rows(const torch::Tensor& shared,
@@ -327,11 +351,11 @@ torch::Tensor EnsembleHeadImpl::forward_rows(const torch::Tensor& shared,
       const torch::Tensor part = member[k].index_select(0, index);
       x = x + (member_projected ? part : torch::mm(part, w_in_member_[k]));
     }
-    x = torch::relu(x);  // [steps*Rk, H]
-    const torch::Tensor gates_x = torch::addmm(b_ih_[k], x, w_ih_[k]).unsqueeze(0);  // [1, ., 3H]
+    x = torch::relu(x);                                                 // [steps*Rk, H]
+    const torch::Tensor gates_x = torch::mm(x, w_ih_[k]).unsqueeze(0);  // [1, ., 3H], no bias
     torch::Tensor h = torch::zeros({1, Rk, H}, options);
-    const torch::Tensor all_h =
-        gru_sequence(gates_x, h, w_hh_.narrow(0, k, 1), b_hh_.narrow(0, k, 1), steps);
+    const torch::Tensor all_h = gru_sequence(gates_x, b_ih_.narrow(0, k, 1), h,
+                                             w_hh_.narrow(0, k, 1), b_hh_.narrow(0, k, 1), steps);
     q[k].index_copy_(0, index, torch::addmm(b_out_[k], all_h[0], w_out_[k]));
   }
   return q;

@@ -20,20 +20,22 @@ struct EnsembleHeadOptions {
 };
 
 // The batched GRU recurrence of N members over `steps` steps of R rows (PyTorch's GRU equations,
-// gate order r, z, n): gates_x [N, steps*R, 3H] (input projections, biases included), h0
-// [N, R, H], w_hh [N, H, 3H], b_hh [N, 1, 3H]. Returns every step's hidden state
-// [N, steps*R, H]; h0 is replaced by the last one.
+// gate order r, z, n): gates_x [N, steps*R, 3H] (input projections without their bias), b_ih
+// [N, 1, 3H] (added inside the loop, so its gradient is summed there too), h0 [N, R, H], w_hh
+// [N, H, 3H], b_hh [N, 1, 3H]. Returns every step's hidden state [N, steps*R, H]; h0 is
+// replaced by the last one.
 //
 // When gradients are needed it runs as one autograd node with a hand-written backward: the
 // per-step work in backward is one batched GEMM (the hidden-state gradient), and the gradient of
 // w_hh is one GEMM over all steps at the end, instead of two small GEMMs and ~20 autograd nodes
 // per step.
-torch::Tensor gru_sequence(const torch::Tensor& gates_x, torch::Tensor& h,
-                           const torch::Tensor& w_hh, const torch::Tensor& b_hh, int64_t steps);
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                           torch::Tensor& h, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                           int64_t steps);
 // The same recurrence written with plain autograd ops (reference for tests and benchmarks).
-torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, torch::Tensor& h,
-                                    const torch::Tensor& w_hh, const torch::Tensor& b_hh,
-                                    int64_t steps);
+torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                                    torch::Tensor& h, const torch::Tensor& w_hh,
+                                    const torch::Tensor& b_hh, int64_t steps);
 
 class EnsembleHeadImpl : public torch::nn::Module {
  public:

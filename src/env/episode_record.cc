@@ -112,15 +112,21 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
   }
 }
 
-std::vector<EpisodeRecord> load_records(const std::string& path) {
+std::vector<NumberedRecord> load_numbered_records(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw std::invalid_argument("cannot open episode file '" + path + "'");
-  std::vector<EpisodeRecord> out;
+  std::vector<NumberedRecord> out;
   std::string line;
   for (int line_no = 1; std::getline(in, line); ++line_no) {
     if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    out.push_back(parse_json_line(line, path + ":" + std::to_string(line_no)));
+    out.push_back({parse_json_line(line, path + ":" + std::to_string(line_no)), line_no});
   }
+  return out;
+}
+
+std::vector<EpisodeRecord> load_records(const std::string& path) {
+  std::vector<EpisodeRecord> out;
+  for (NumberedRecord& r : load_numbered_records(path)) out.push_back(std::move(r.record));
   return out;
 }
 

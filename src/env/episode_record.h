@@ -48,7 +48,13 @@ class EpisodeRecorder {
 std::string to_json_line(const EpisodeRecord& record);
 // Parses one line; throws std::invalid_argument naming `where` on malformed input.
 EpisodeRecord parse_json_line(const std::string& line, const std::string& where);
-// Reads every record of a .jsonl file; errors name the file and the 1-based line.
+// A record and the 1-based line of the .jsonl file it came from.
+struct NumberedRecord {
+  EpisodeRecord record;
+  int line = 0;
+};
+// Reads every record of a .jsonl file (blank lines skipped); errors name the file and the line.
+std::vector<NumberedRecord> load_numbered_records(const std::string& path);
 std::vector<EpisodeRecord> load_records(const std::string& path);
 
 // Appends lines to a .jsonl file safely: everything is written to `path + ".tmp"` and renamed

@@ -2,7 +2,6 @@
 #include "viz/replay_episodes.h"
 
 #include <cstdlib>
-#include <fstream>
 #include <stdexcept>
 
 namespace areq {
@@ -71,16 +70,10 @@ void validate_episode(const EpisodeRecord& r, const std::string& where) {
 }
 
 std::vector<LoadedEpisode> load_replay_episodes(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw std::invalid_argument("cannot open episode file '" + path + "'");
   std::vector<LoadedEpisode> out;
-  std::string line;
-  for (int line_no = 1; std::getline(in, line); ++line_no) {
-    if (line.find_first_not_of(" \t\r") == std::string::npos) continue;
-    const std::string where = path + ":" + std::to_string(line_no);
-    LoadedEpisode e{parse_json_line(line, where), line_no};
-    validate_episode(e.record, where);
-    out.push_back(std::move(e));
+  for (NumberedRecord& r : load_numbered_records(path)) {
+    validate_episode(r.record, path + ":" + std::to_string(r.line));
+    out.push_back(std::move(r));
   }
   if (out.empty())
     throw std::invalid_argument("episode file '" + path +

@@ -11,10 +11,7 @@
 
 namespace areq {
 
-struct LoadedEpisode {
-  EpisodeRecord record;
-  int line = 0;  // 1-based line of the file it came from
-};
+using LoadedEpisode = NumberedRecord;  // a record and the 1-based line it came from
 
 // Reads every episode of `path`. Throws std::invalid_argument naming the file and the line of a
 // malformed, truncated or inconsistent record, or the file when it holds no episode.

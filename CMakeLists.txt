@@ -102,7 +102,8 @@ if(NOT AREQ_ENV_ONLY)
   add_library(areq_learn STATIC
     src/learn/episode_buffer.cc
     src/learn/obs_tensors.cc
-    src/learn/q_learner.cc)
+    src/learn/q_learner.cc
+    src/learn/td_targets.cc)
   target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE areq_options)
   # run/: training loop, evaluation, metrics, checkpoints (DESIGN §4-5).
   add_library(areq_run STATIC

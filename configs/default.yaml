@@ -31,6 +31,7 @@ optim_eps: 0.00001        # RMSprop/Adam epsilon
 grad_norm_clip: 10.0
 target_update_interval: 200   # hard target update every this many gradient updates
 double_q: false               # pymarl's double Q (off: the paper's eq. 5-6)
+td_lambda: 0.0                # TD(lambda) targets, pymarl2's td_lambda (0: the paper's one-step eq. 5)
 
 # Replay and schedule
 buffer_size: 5000         # episodes

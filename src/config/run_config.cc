@@ -93,6 +93,7 @@ const std::vector<Field>& fields() {
       field("grad_norm_clip", &RunConfig::grad_norm_clip),
       field("target_update_interval", &RunConfig::target_update_interval),
       field("double_q", &RunConfig::double_q),
+      field("td_lambda", &RunConfig::td_lambda),
       field("buffer_size", &RunConfig::buffer_size),
       field("batch_size", &RunConfig::batch_size),
       field("batch_size_run", &RunConfig::batch_size_run),
@@ -318,6 +319,8 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   positive("hypernet_embed", c.hypernet_embed);
   positive("qplex_num_kernel", c.qplex_num_kernel);
   if (!(c.gamma >= 0 && c.gamma <= 1)) fail("gamma", std::to_string(c.gamma), "a number in [0, 1]");
+  if (!(c.td_lambda >= 0 && c.td_lambda <= 1))
+    fail("td_lambda", std::to_string(c.td_lambda), "a number in [0, 1]");
   positive("lr", c.lr);
   positive("optim_eps", c.optim_eps);
   positive("grad_norm_clip", c.grad_norm_clip);

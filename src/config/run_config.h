@@ -45,6 +45,7 @@ struct RunConfig {
   double grad_norm_clip = 0;
   int target_update_interval = 0;
   bool double_q = false;
+  double td_lambda = 0;
 
   // Replay and schedule.
   int buffer_size = 0;

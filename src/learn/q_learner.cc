@@ -4,6 +4,8 @@
 #include <filesystem>
 #include <limits>
 
+#include "learn/td_targets.h"
+
 namespace areq {
 
 AgentNetOptions agent_net_options(const RunConfig& c, const EnvSpec& s) {
@@ -169,7 +171,8 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
     next.q = q_next.reshape({1, T * B, n});
     if (S > 0) next.state = mixer_state.narrow(0, 1, T).reshape({T * B, S});
     const torch::Tensor next_tot = target_mixer_->forward(next).view({T, B});
-    targets = reward + config_.gamma * (1.0 - terminated) * next_tot;
+    targets =
+        td_lambda_targets(reward, terminated, mask, next_tot, config_.gamma, config_.td_lambda);
   }
 
   MixerInput now;

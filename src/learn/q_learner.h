@@ -7,6 +7,7 @@
 //  - Q-_{i,max}(t+1) = max_a min_{m in M_i} Q^{m-}_i(tau_{t+1}, a)           (eq. 6)
 //  - y_t = r_t + gamma (1 - terminated_t) mixer-(Q-_{1,max}, ..., Q-_{n,max}; s_{t+1})  (eq. 5)
 //  - loss = sum_k masked_mean((y - mixer(Q^k_1(a_1), ..., Q^k_n(a_n); s_t))^2)         (eq. 7)
+// With td_lambda > 0 the one-step y_t becomes the TD(lambda) return (learn/td_targets.h).
 // With N = 1 this is exactly QMIX (qmix mixer) or VDN (vdn mixer). Truncated episodes bootstrap
 // (terminated is 0 there); padding steps carry filled = 0 and never enter the loss.
 #pragma once

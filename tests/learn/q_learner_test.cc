@@ -315,6 +315,30 @@ TEST(QLearnerLoss, MatchesHandAssembledEq7) {
   EXPECT_EQ(learner->updates(), 1);
 }
 
+// td_lambda > 0: the targets are lambda-returns over each episode (learn/td_targets.h). With the
+// target mixer a constant V = 2, by hand for an episode terminated at its 3rd step and one
+// truncated after 2: y_last = r (terminated) or r + gamma V (truncated), and before it
+// y_t = r_t + gamma (V + lambda (y_{t+1} - V)). Padding stays out even with wild values.
+TEST(QLearnerLoss, TdLambdaTargetsByHand) {
+  const RunConfig config = small_config("areq", {"td_lambda=0.5"});
+  const EnvSpec spec = make_spec(config.env);
+  auto learner = make_learner(config, 5);
+  torch::manual_seed(51);
+  EpisodeBatch batch = random_batch(spec, {3, 2});
+  batch.terminated[0][2] = 1.0f;
+  set_padding(batch, spec, 1, 2, true);
+  set_params(*learner->target_mixer(), {{"v_out.bias", torch::tensor({2.0f})}});
+  const double g = 0.99, lam = 0.5, V = 2.0;
+  auto r = [&](int b, int t) { return static_cast<double>(batch.reward[b][t].item<float>()); };
+  const double y02 = r(0, 2);
+  const double y01 = r(0, 1) + g * (V + lam * (y02 - V));
+  const double y00 = r(0, 0) + g * (V + lam * (y01 - V));
+  const double y11 = r(1, 1) + g * V;
+  const double y10 = r(1, 0) + g * (V + lam * (y11 - V));
+  const LearnerStats stats = learner->train(batch);
+  EXPECT_NEAR(stats.target_mean, (y00 + y01 + y02 + y10 + y11) / 5.0, 1e-5);
+}
+
 // Padding (filled = 0) never enters the loss: wild rewards, observations, actions and
 // terminated flags on padded steps give the same statistics and the same update as zeros.
 TEST(QLearnerLoss, PaddingIsIgnored) {

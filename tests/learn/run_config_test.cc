@@ -217,6 +217,9 @@ TEST(RunConfig, BadValuesNameTheKey) {
   EXPECT_TRUE(contains(msg, "foo"));
   msg = set_error("areq", {"gamma=2"});
   EXPECT_TRUE(contains(msg, "gamma"));
+  msg = set_error("areq", {"td_lambda=1.5"});
+  EXPECT_TRUE(contains(msg, "td_lambda"));
+  EXPECT_TRUE(contains(msg, "1.5"));
   msg = set_error("areq", {"agent=transformer"});
   EXPECT_TRUE(contains(msg, "agent"));
   msg = set_error("areq", {"state_parts=[]"});  // qmix needs a state
@@ -258,6 +261,7 @@ void expect_same(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.grad_norm_clip, b.grad_norm_clip);
   EXPECT_EQ(a.target_update_interval, b.target_update_interval);
   EXPECT_EQ(a.double_q, b.double_q);
+  EXPECT_EQ(a.td_lambda, b.td_lambda);
   EXPECT_EQ(a.buffer_size, b.buffer_size);
   EXPECT_EQ(a.batch_size, b.batch_size);
   EXPECT_EQ(a.batch_size_run, b.batch_size_run);
@@ -303,8 +307,8 @@ TEST(RunConfig, ResolvedYamlRoundTripIsExact) {
     const RunConfig c =
         load(preset, "small",
              {"lr=0.00012345678901234567", "gamma=0.98765432109876543", "seed=18446744073709551615",
-              "env.n_goals=6", "env.density=[0.1, 0.35]", "double_q=true", "results_dir=some dir/x",
-              "t_max=123456789012"});
+              "env.n_goals=6", "env.density=[0.1, 0.35]", "double_q=true", "td_lambda=0.6",
+              "results_dir=some dir/x", "t_max=123456789012"});
     ASSERT_EQ(c.seed, 18446744073709551615ULL);
     const std::string text = run_config_to_yaml(c);
     const std::string path = ::testing::TempDir() + "areq_roundtrip_" + preset + ".yaml";

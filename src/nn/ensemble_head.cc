@@ -38,24 +38,25 @@ bool fused_cpu(const torch::Tensor& x) {
 }
 
 // The element-wise parts of one forward step for one member's R rows; x and g are the input
-// and hidden projections [R, 3H] (gates r, z, n), bx the input bias [3H]. `__restrict` lets the
-// compiler vectorise. Pre-activations of r and z.
+// and hidden projections [R, 3H] (gates r, z, n) without their biases bx and bh [3H].
+// `__restrict` lets the compiler vectorise. Pre-activations of r and z.
 void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
-                  const float* __restrict g, float* __restrict r, float* __restrict z) {
+                  const float* __restrict g, const float* __restrict bh, float* __restrict r,
+                  float* __restrict z) {
   for (int64_t row = 0; row < R; ++row)
     for (int64_t j = 0; j < H; ++j) {
-      r[row * H + j] = x[row * 3 * H + j] + bx[j] + g[row * 3 * H + j];
-      z[row * H + j] = x[row * 3 * H + H + j] + bx[H + j] + g[row * 3 * H + H + j];
+      r[row * H + j] = x[row * 3 * H + j] + bx[j] + g[row * 3 * H + j] + bh[j];
+      z[row * H + j] = x[row * 3 * H + H + j] + bx[H + j] + g[row * 3 * H + H + j] + bh[H + j];
     }
 }
 
-// Pre-activation of n (x_n + b_n + r * g_n); g_n is kept for the backward.
+// Pre-activation of n (x_n + b_n + r * (g_n + bh_n)); g_n + bh_n is kept for the backward.
 void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
-                const float* __restrict g, const float* __restrict r, float* __restrict n,
-                float* __restrict ghn) {
+                const float* __restrict g, const float* __restrict bh, const float* __restrict r,
+                float* __restrict n, float* __restrict ghn) {
   for (int64_t row = 0; row < R; ++row)
     for (int64_t j = 0; j < H; ++j) {
-      const float gn = g[row * 3 * H + 2 * H + j];
+      const float gn = g[row * 3 * H + 2 * H + j] + bh[2 * H + j];
       ghn[row * H + j] = gn;
       n[row * H + j] = x[row * 3 * H + 2 * H + j] + bx[2 * H + j] + r[row * H + j] * gn;
     }
@@ -82,6 +83,7 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
   const int64_t N = h.size(0), R = h.size(1), H = h.size(2);
   const torch::Tensor gx = gates_x.contiguous().view({N, steps, R, 3 * H});
   const torch::Tensor bx = b_ih.contiguous();  // [N, 1, 3H]
+  const torch::Tensor bh = b_hh.contiguous();
   torch::Tensor all_h = torch::empty({N, steps, R, H}, h.options());
   GruStepStore local;
   GruStepStore& st = store ? *store : local;
@@ -92,8 +94,8 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
   torch::Tensor h_next = torch::empty_like(h);
   for (int64_t t = 0; t < steps; ++t) {
     const int64_t k = store ? t : 0;
-    const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh).contiguous();  // [N, R, 3H]
     if (!fused_cpu(h)) {
+      const torch::Tensor gh = torch::baddbmm(b_hh, h, w_hh);  // [N, R, 3H]
       const torch::Tensor xt = gx.select(1, t) + bx;
       const torch::Tensor r = torch::sigmoid(xt.narrow(2, 0, H) + gh.narrow(2, 0, H));
       const torch::Tensor z = torch::sigmoid(xt.narrow(2, H, H) + gh.narrow(2, H, H));
@@ -108,16 +110,18 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
       all_h.select(1, t).copy_(h);
       continue;
     }
+    // The biases are added in the loops: baddbmm would first copy b_hh into every row.
+    const torch::Tensor gh = torch::bmm(h, w_hh);  // [N, R, 3H], contiguous
     const float* ghp = gh.data_ptr<float>();
-    const float* bxp = bx.data_ptr<float>();
+    const float *bxp = bx.data_ptr<float>(), *bhp = bh.data_ptr<float>();
     for (int64_t m = 0; m < N; ++m)
-      gru_gates_rz(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, block(st.r, m, k),
-                   block(st.z, m, k));
+      gru_gates_rz(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, bhp + m * 3 * H,
+                   block(st.r, m, k), block(st.z, m, k));
     st.r.select(1, k).sigmoid_();
     st.z.select(1, k).sigmoid_();
     for (int64_t m = 0; m < N; ++m)
-      gru_gate_n(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, block(st.r, m, k),
-                 block(st.n, m, k), block(st.ghn, m, k));
+      gru_gate_n(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, bhp + m * 3 * H,
+                 block(st.r, m, k), block(st.n, m, k), block(st.ghn, m, k));
     st.n.select(1, k).tanh_();
     for (int64_t m = 0; m < N; ++m)
       gru_update(R * H, h.data_ptr<float>() + m * R * H, block(st.z, m, k), block(st.n, m, k),
@@ -128,9 +132,10 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
 }
 
 // One step of the GRU backward for one member's R rows (h = n + z (h_prev - n)): from the
-// gradient d = dh + upstream of the step's output, the gradients of the gate pre-activations
+// gradient d = dh + direct + upstream of the step's output (dh: the later step's gradient
+// through W_hh, direct: its part that bypasses W_hh), the gradients of the gate pre-activations
 // with respect to the input projections (gx) and the hidden projections (gh, whose n part is
-// scaled by r), and the part of dh_{t-1} that does not go through W_hh (direct = d z).
+// scaled by r), and this step's direct part d z, written over `direct` (read first).
 // The bias gradients are summed on the way: sum_x += the rows of gx, sum_h += the rows of gh
 // (both [3H]). `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
 template <bool kUpstream>
@@ -144,7 +149,7 @@ void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const f
     float* __restrict ghr = gh + row * 3 * H;
     for (int64_t j = 0; j < H; ++j) {
       const int64_t i = row * H + j;
-      const float d = kUpstream ? dh[i] + up[i] : dh[i];
+      const float d = kUpstream ? dh[i] + direct[i] + up[i] : dh[i] + direct[i];
       const float dn = d * (1.0f - z[i]) * (1.0f - n[i] * n[i]);
       const float dz = d * (hp[i] - n[i]) * z[i] * (1.0f - z[i]);
       const float dr = dn * ghn[i] * r[i] * (1.0f - r[i]);
@@ -187,11 +192,12 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
     const int64_t N = h_prev.size(0), R = h_prev.size(2), H = h_prev.size(3);
     const torch::Tensor d_all =
         grads[0].defined() ? grads[0].contiguous().view({N, steps, R, H}) : torch::Tensor();
-    torch::Tensor dh = grads[1].defined() ? grads[1].contiguous().clone()
-                                          : torch::zeros({N, R, H}, h_prev.options());
+    torch::Tensor dh =
+        grads[1].defined() ? grads[1].contiguous() : torch::zeros({N, R, H}, h_prev.options());
     torch::Tensor d_gx = torch::empty({N, steps, R, 3 * H}, h_prev.options());
     torch::Tensor d_gh = torch::empty({N, steps, R, 3 * H}, h_prev.options());
-    torch::Tensor dh_direct = torch::empty({N, R, H}, h_prev.options());
+    // Fused path: dh_{t-1} = d_gh_t W_hh^T + direct_t, the sum left to the next step's loop.
+    torch::Tensor dh_direct = torch::zeros({N, R, H}, h_prev.options());
     torch::Tensor d_b_ih = torch::zeros({N, 1, 3 * H}, h_prev.options());
     torch::Tensor d_b_hh = torch::zeros({N, 1, 3 * H}, h_prev.options());
     const torch::Tensor w_hh_t = w_hh.transpose(1, 2);
@@ -227,8 +233,9 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
         else
           gru_step_backward<false>(R, H, dhm, up, r, z, n, ghn, hp, direct, gx, gh, sum_x, sum_h);
       }
-      dh = torch::baddbmm(dh_direct, gh_t, w_hh_t);  // contiguous, fresh
+      dh = torch::bmm(gh_t, w_hh_t);  // contiguous, fresh; plus dh_direct
     }
+    if (fused) dh = dh + dh_direct;
     const torch::Tensor d_gh_rows = d_gh.view({N, steps * R, 3 * H});
     const torch::Tensor d_gx_rows = d_gx.view({N, steps * R, 3 * H});
     const torch::Tensor d_w_hh =

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace areq {
@@ -77,18 +78,38 @@ TEST(TdTargets, LambdaZeroIsTheOneStepTarget) {
     }
 }
 
+// float64 takes the ATen recursion, float32 on the CPU the plain loops: both must match.
 TEST(TdTargets, MatchesTheForwardViewLambdaReturn) {
   const Batch b = make_batch(kEpisodes, 5);
-  for (const double lambda : {0.0, 0.3, 0.6, 1.0}) {
-    SCOPED_TRACE(lambda);
-    const torch::Tensor y =
-        td_lambda_targets(b.reward.to(torch::kFloat64), b.terminated.to(torch::kFloat64),
-                          b.filled.to(torch::kFloat64), b.value.to(torch::kFloat64), 0.95, lambda);
-    for (size_t i = 0; i < kEpisodes.size(); ++i)
-      for (size_t t = 0; t < kEpisodes[i].r.size(); ++t)
-        EXPECT_NEAR(y[t][i].item<double>(),
-                    lambda_return(kEpisodes[i], static_cast<int>(t), 0.95, lambda), 1e-12)
-            << "episode " << i << " step " << t;
+  for (const auto dtype : {torch::kFloat64, torch::kFloat32})
+    for (const double lambda : {0.0, 0.3, 0.6, 1.0}) {
+      SCOPED_TRACE(lambda);
+      SCOPED_TRACE(dtype == torch::kFloat32 ? "float32" : "float64");
+      const double tol = dtype == torch::kFloat32 ? 1e-5 : 1e-12;
+      const torch::Tensor y = td_lambda_targets(b.reward.to(dtype), b.terminated.to(dtype),
+                                                b.filled.to(dtype), b.value.to(dtype), 0.95, lambda)
+                                  .to(torch::kFloat64);
+      for (size_t i = 0; i < kEpisodes.size(); ++i)
+        for (size_t t = 0; t < kEpisodes[i].r.size(); ++t)
+          EXPECT_NEAR(y[t][i].item<double>(),
+                      lambda_return(kEpisodes[i], static_cast<int>(t), 0.95, lambda), tol)
+              << "episode " << i << " step " << t;
+    }
+}
+
+// Padding after an episode's last step never reaches its targets, even when it is not finite.
+TEST(TdTargets, NonFinitePaddingDoesNotLeak) {
+  for (const auto dtype : {torch::kFloat64, torch::kFloat32}) {
+    Batch b = make_batch(kEpisodes, 6);
+    const torch::Tensor clean = td_lambda_targets(b.reward.to(dtype), b.terminated.to(dtype),
+                                                  b.filled.to(dtype), b.value.to(dtype), 0.9, 0.7);
+    const torch::Tensor pad = b.filled.eq(0);
+    b.reward.masked_fill_(pad, std::numeric_limits<double>::quiet_NaN());
+    b.value.masked_fill_(pad, std::numeric_limits<double>::infinity());
+    const torch::Tensor y = td_lambda_targets(b.reward.to(dtype), b.terminated.to(dtype),
+                                              b.filled.to(dtype), b.value.to(dtype), 0.9, 0.7);
+    EXPECT_TRUE(
+        torch::equal(y.masked_select(pad.logical_not()), clean.masked_select(pad.logical_not())));
   }
 }
 

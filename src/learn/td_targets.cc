@@ -3,6 +3,24 @@
 
 namespace areq {
 
+namespace {
+
+// y_t = r_t + d_t (v_t + lambda c_t (y_{t+1} - v_t)) backwards over [T, B] row-major arrays,
+// with d = gamma (1 - terminated) and c_t = filled_{t+1} > 0 (0 after the last step). A padded
+// y_{t+1} is skipped, not multiplied by 0, so not even a non-finite one can leak in.
+template <typename Scalar>
+void lambda_recursion(int64_t T, int64_t B, Scalar lambda, const Scalar* r, const Scalar* d,
+                      const Scalar* filled, const Scalar* v, Scalar* y) {
+  for (int64_t t = T - 1; t >= 0; --t)
+    for (int64_t b = 0; b < B; ++b) {
+      const int64_t i = t * B + b;
+      const Scalar later = t + 1 < T && filled[i + B] > 0 ? y[i + B] - v[i] : Scalar(0);
+      y[i] = r[i] + d[i] * (v[i] + lambda * later);
+    }
+}
+
+}  // namespace
+
 torch::Tensor td_lambda_targets(const torch::Tensor& reward, const torch::Tensor& terminated,
                                 const torch::Tensor& filled, const torch::Tensor& next_value,
                                 double gamma, double td_lambda) {
@@ -15,38 +33,24 @@ torch::Tensor td_lambda_targets(const torch::Tensor& reward, const torch::Tensor
               " is not in [0, 1]");
   const torch::Tensor discount = gamma * (1.0 - terminated);
   if (td_lambda == 0) return reward + discount * next_value;
-  const int64_t T = reward.size(0), B = reward.size(1);
-  if (reward.device().is_cpu() && reward.scalar_type() == torch::kFloat32) {
-    // The same recursion as plain loops (the ATen version below is ~10 small ops per step).
-    const torch::Tensor r = reward.contiguous(), d = discount.contiguous();
-    const torch::Tensor f = filled.to(torch::kFloat32).contiguous();
-    const torch::Tensor v = next_value.to(torch::kFloat32).contiguous();
-    torch::Tensor y = torch::empty({T, B}, r.options());
-    const float *rp = r.data_ptr<float>(), *dp = d.data_ptr<float>(), *fp = f.data_ptr<float>(),
-                *vp = v.data_ptr<float>();
-    float* yp = y.data_ptr<float>();
-    const float lambda = static_cast<float>(td_lambda);
-    for (int64_t t = T - 1; t >= 0; --t)
-      for (int64_t b = 0; b < B; ++b) {
-        const int64_t i = t * B + b;
-        const float later = t + 1 < T && fp[i + B] > 0 ? yp[i + B] - vp[i] : 0.0f;
-        yp[i] = rp[i] + dp[i] * (vp[i] + lambda * later);
-      }
-    return y;
+  const auto dtype = reward.scalar_type();
+  TORCH_CHECK(dtype == torch::kFloat32 || dtype == torch::kFloat64, "td_lambda_targets: reward is ",
+              dtype, ", expected float32 or float64");
+  // The recursion runs over only T * B numbers: as a plain loop on the CPU, whatever the device.
+  const auto on_cpu = [&](const torch::Tensor& x) { return x.to(torch::kCPU, dtype).contiguous(); };
+  const torch::Tensor r = on_cpu(reward), d = on_cpu(discount), f = on_cpu(filled),
+                      v = on_cpu(next_value);
+  torch::Tensor y = torch::empty_like(r);
+  const int64_t T = r.size(0), B = r.size(1);
+  if (dtype == torch::kFloat64) {
+    lambda_recursion<double>(T, B, td_lambda, r.data_ptr<double>(), d.data_ptr<double>(),
+                             f.data_ptr<double>(), v.data_ptr<double>(), y.data_ptr<double>());
+  } else {
+    lambda_recursion<float>(T, B, static_cast<float>(td_lambda), r.data_ptr<float>(),
+                            d.data_ptr<float>(), f.data_ptr<float>(), v.data_ptr<float>(),
+                            y.data_ptr<float>());
   }
-  torch::Tensor y = torch::empty_like(reward);
-  // After the last step there is no y_{t+1}: c = 0 bootstraps from V alone. A padded y_{t+1}
-  // is selected away, not multiplied by 0, so not even a non-finite one can leak in.
-  torch::Tensor later = torch::zeros_like(reward[0]);
-  for (int64_t t = T - 1; t >= 0; --t) {
-    const torch::Tensor v = next_value[t];
-    const torch::Tensor step =
-        t + 1 < T ? torch::where(filled[t + 1] > 0, later - v, torch::zeros_like(v))
-                  : torch::zeros_like(v);
-    y[t] = reward[t] + discount[t] * (v + td_lambda * step);
-    later = y[t];
-  }
-  return y;
+  return y.to(reward.device());
 }
 
 }  // namespace areq

@@ -78,7 +78,7 @@ TEST(TdTargets, LambdaZeroIsTheOneStepTarget) {
     }
 }
 
-// float64 takes the ATen recursion, float32 on the CPU the plain loops: both must match.
+// The recursion runs in the targets' own precision: float64 and float32 both match.
 TEST(TdTargets, MatchesTheForwardViewLambdaReturn) {
   const Batch b = make_batch(kEpisodes, 5);
   for (const auto dtype : {torch::kFloat64, torch::kFloat32})

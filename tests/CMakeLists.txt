@@ -40,6 +40,10 @@ add_test(NAME replay_cli_names_the_bad_line
                  -o ${CMAKE_BINARY_DIR}/replay_cli_test.html)
 set_tests_properties(replay_cli_names_the_bad_line PROPERTIES LABELS viz
   PASS_REGULAR_EXPRESSION "areq: error: .*replay_truncated.jsonl:3: not a valid episode record")
+# `areq replay` draws each record's own field-of-view side (the record's "fov" key).
+add_test(NAME replay_cli_uses_the_record_fov
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/replay_fov_test.sh $<TARGET_FILE:areq>)
+set_tests_properties(replay_cli_uses_the_record_fov PROPERTIES LABELS viz TIMEOUT 120)
 areq_test_binary(plan_tests plan areq_plan areq_config)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)

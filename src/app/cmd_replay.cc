@@ -16,11 +16,13 @@ namespace areq {
 
 namespace {
 
+constexpr int kDefaultFov = 11;  // the paper's 11x11 view, for records that do not say
+
 struct ReplayArgs {
   std::string file;
   std::string out;
   int episode = -1;  // -1: every episode (HTML) or the first (GIF)
-  int fov = 11;
+  int fov = 0;       // 0: each record's own "fov" (11 for records without one)
   int fov_agent = -1;
   int cell = 12;
   int trail = 3;
@@ -31,7 +33,12 @@ int run_replay(const ReplayArgs& a) {
   const std::string ext = std::filesystem::path(a.out).extension().string();
   if (ext != ".gif" && ext != ".html")
     throw std::invalid_argument("output '" + a.out + "': expected a .gif or .html file name");
-  const std::vector<LoadedEpisode> episodes = load_replay_episodes(a.file);
+  std::vector<LoadedEpisode> episodes = load_replay_episodes(a.file);
+  // The field-of-view side: --fov when given, else the record's, else the paper's 11.
+  for (LoadedEpisode& e : episodes) {
+    if (a.fov > 0) e.record.fov = a.fov;
+    if (e.record.fov <= 0) e.record.fov = kDefaultFov;
+  }
   if (a.episode >= static_cast<int>(episodes.size()))
     throw std::invalid_argument("--episode " + std::to_string(a.episode) + ": '" + a.file +
                                 "' holds episodes 0.." + std::to_string(episodes.size() - 1));
@@ -39,7 +46,7 @@ int run_replay(const ReplayArgs& a) {
     const int k = a.episode < 0 ? 0 : a.episode;
     ReplayGifOptions o;
     o.style.cell = a.cell;
-    o.style.fov = a.fov;
+    o.style.fov = episodes[static_cast<size_t>(k)].record.fov;
     o.style.fov_agent = a.fov_agent;
     o.style.trail = a.trail;
     o.delay_ms = a.delay_ms;
@@ -56,7 +63,7 @@ int run_replay(const ReplayArgs& a) {
   }
   ReplayHtmlOptions o;
   o.source = std::filesystem::path(a.file).filename().string();
-  o.fov = a.fov;
+  o.fov = kDefaultFov;  // the page's fallback; every record carries its own side now
   o.fov_agent = a.fov_agent;
   o.trail = a.trail;
   o.delay_ms = a.delay_ms;
@@ -77,8 +84,9 @@ Command add_replay_command(CLI::App& app) {
   sub->add_option("--episode", a->episode,
                   "0-based episode (line order) to show; GIF default 0, HTML default all")
       ->check(CLI::Range(0, 1 << 30));
-  sub->add_option("--fov", a->fov, "Field-of-view side of the scenario (odd)")
-      ->capture_default_str();
+  sub->add_option("--fov", a->fov,
+                  "Field-of-view side (odd); default: each record's own, 11 where it has none")
+      ->check(CLI::PositiveNumber);
   sub->add_option("--fov-agent", a->fov_agent,
                   "Agent whose field of view is shown (-1: none; the HTML viewer can switch)")
       ->capture_default_str();

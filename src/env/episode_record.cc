@@ -15,6 +15,7 @@ void EpisodeRecorder::start(const GapEnv& env) {
   record_.grid = env.grid().to_strings();
   record_.agents = env.agent_cells();
   record_.goals = env.goal_cells();
+  record_.fov = env.config().fov;
 }
 
 void EpisodeRecorder::add_step(const GapEnv& env, const StepResult& result) {
@@ -73,6 +74,7 @@ std::string to_json_line(const EpisodeRecord& r) {
   }
   j["steps"] = std::move(steps);
   j["terminated"] = r.terminated;
+  if (r.fov > 0) j["fov"] = r.fov;
   return j.dump();
 }
 
@@ -104,6 +106,11 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
       r.steps.push_back(std::move(step));
     }
     r.terminated = field(j, "terminated").get<bool>();
+    if (auto it = j.find("fov"); it != j.end()) {  // optional: records before session 6 lack it
+      if (!it->is_number_integer() || it->get<int>() < 1 || it->get<int>() % 2 == 0)
+        throw std::invalid_argument("'fov' is " + it->dump() + ", expected an odd integer >= 1");
+      r.fov = it->get<int>();
+    }
     return r;
   } catch (const json::exception& e) {
     throw std::invalid_argument(where + ": not a valid episode record: " + e.what());

@@ -1,7 +1,8 @@
 // Episode records (DESIGN §2): one JSON object per episode, one episode per line of a .jsonl
 // file, holding the map, the start positions and every step's actions, resulting positions,
-// collected goal ids, colliding agent ids and reward. Replays, the viewer and independent checks
-// read them.
+// collected goal ids, colliding agent ids and reward, and the scenario's field-of-view side
+// (optional key "fov", for the replays' field-of-view overlay). Replays, the viewer and
+// independent checks read them.
 #pragma once
 
 #include <cstdint>
@@ -28,6 +29,7 @@ struct EpisodeRecord {
   std::vector<Cell> goals;
   std::vector<StepRecord> steps;
   bool terminated = false;
+  int fov = 0;  // the scenario's field-of-view side; 0 where the record does not say (older files)
 
   int rows() const { return static_cast<int>(grid.size()); }
   int cols() const { return grid.empty() ? 0 : static_cast<int>(grid[0].size()); }

@@ -60,6 +60,7 @@ void expect_equal_records(const EpisodeRecord& a, const EpisodeRecord& b) {
   EXPECT_EQ(a.agents, b.agents);
   EXPECT_EQ(a.goals, b.goals);
   EXPECT_EQ(a.terminated, b.terminated);
+  EXPECT_EQ(a.fov, b.fov);
   ASSERT_EQ(a.steps.size(), b.steps.size());
   for (size_t t = 0; t < a.steps.size(); ++t) {
     EXPECT_EQ(a.steps[t].actions, b.steps[t].actions) << t;
@@ -85,6 +86,7 @@ TEST(EpisodeRecord, JsonRoundTrip) {
   EXPECT_EQ(j["seed"].get<uint64_t>(), 0xFFFFFFFFFFFFFFF1ull);
   EXPECT_EQ(j["rows"].get<int>(), 23);
   EXPECT_EQ(j["cols"].get<int>(), 23);
+  EXPECT_EQ(j["fov"].get<int>(), 11);  // the scenario's view, for the replays' overlay
   for (const char* key : {"actions", "agents", "collected", "collisions", "reward"})
     EXPECT_TRUE(j["steps"][0].contains(key)) << key;
 }
@@ -105,6 +107,17 @@ TEST(EpisodeRecord, ParsesHandWrittenLine) {
   EXPECT_EQ(r.steps[1].collected, (std::vector<int>{0}));
   EXPECT_EQ(r.steps[1].reward, 4.0);
   EXPECT_TRUE(r.terminated);
+  EXPECT_EQ(r.fov, 0);  // a record without "fov" (written before session 6) does not say
+  const EpisodeRecord with_fov =
+      parse_json_line(line.substr(0, line.size() - 1) + R"(,"fov":5})", "hand");
+  EXPECT_EQ(with_fov.fov, 5);
+}
+
+// The recorder stores the scenario's field-of-view side.
+TEST(EpisodeRecord, RecordsTheScenarioFov) {
+  ScenarioConfig config;
+  config.fov = 7;
+  EXPECT_EQ(rollout(config, 5, 2).fov, 7);
 }
 
 TEST(EpisodeRecord, MalformedLinesNameWhereAndWhat) {
@@ -134,6 +147,9 @@ TEST(EpisodeRecord, MalformedLinesNameWhereAndWhat) {
           R"("terminated":false})"),
       "'agents' holds [0]"));
   EXPECT_TRUE(contains(msg("[1,2]"), "expected a JSON object"));
+  EXPECT_TRUE(contains(msg(base + R"("terminated":false,"fov":4})"),
+                       "'fov' is 4, expected an odd integer >= 1"));
+  EXPECT_TRUE(contains(msg(base + R"("terminated":false,"fov":"11"})"), "'fov' is \"11\""));
 }
 
 // load_records names the file and the 1-based line of a truncated record; blank lines are

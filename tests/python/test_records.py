@@ -9,7 +9,7 @@ import pytest
 
 import areq
 
-RECORD_KEYS = {"seed", "rows", "cols", "grid", "agents", "goals", "steps", "terminated"}
+RECORD_KEYS = {"seed", "rows", "cols", "grid", "agents", "goals", "steps", "terminated", "fov"}
 STEP_KEYS = {"actions", "agents", "collected", "collisions", "reward"}
 
 
@@ -33,6 +33,7 @@ def test_record_has_the_design_format():
         assert step["actions"] == [(t + i) % 5 for i in range(4)]
     assert [list(c) for c in env._core.agent_cells] == rec["steps"][-1]["agents"]
     assert rec["terminated"] is False
+    assert rec["fov"] == 11
 
 
 def test_save_then_load_round_trip(tmp_path, areq_bin):

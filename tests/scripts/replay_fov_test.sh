@@ -1,0 +1,22 @@
+#!/usr/bin/env bash
+# `areq replay` draws each record's own field of view: episodes recorded on a scenario with a
+# 7x7 view carry "fov": 7, the GIF drawn without --fov equals the one drawn with --fov 7 and
+# differs from --fov 11, and a given --fov overrides the records in the HTML viewer's data.
+# Usage: replay_fov_test.sh AREQ_BINARY
+set -euo pipefail
+areq="$1"
+out="$(mktemp -d)"
+trap 'rm -rf "$out"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+
+"$areq" rollout --scenario small --set fov=7 --episodes 2 --seed 0 --out "$out/r.jsonl" >/dev/null
+[ "$(grep -o '"fov":7' "$out/r.jsonl" | wc -l)" = 2 ] || fail "records lack \"fov\":7"
+"$areq" replay "$out/r.jsonl" --fov-agent 0 -o "$out/own.gif" >/dev/null
+"$areq" replay "$out/r.jsonl" --fov-agent 0 --fov 7 -o "$out/seven.gif" >/dev/null
+"$areq" replay "$out/r.jsonl" --fov-agent 0 --fov 11 -o "$out/eleven.gif" >/dev/null
+cmp -s "$out/own.gif" "$out/seven.gif" || fail "the record's fov 7 is not what the GIF draws"
+! cmp -s "$out/own.gif" "$out/eleven.gif" || fail "--fov 11 draws the same GIF as fov 7"
+"$areq" replay "$out/r.jsonl" --fov 9 -o "$out/v.html" >/dev/null
+[ "$(grep -o '"fov":9' "$out/v.html" | wc -l)" = 2 ] || fail "--fov 9 does not override the records"
+! grep -q '"fov":7' "$out/v.html" || fail "the viewer still holds fov 7"
+echo "replay fov: ok"

@@ -38,11 +38,12 @@ int train_and_report(Trainer& trainer) {
 
 int run_train(const TrainOptions& opt) {
   if (!opt.resume.empty()) {
-    if (!opt.overrides.empty() || !opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
+    if (!opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
       throw ConfigError(
-          "--resume continues a run with its saved config.yaml; drop --set, "
-          "--scenario, --seed and --out");
-    const RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
+          "--resume continues a run with its saved config.yaml; drop --scenario, --seed and "
+          "--out (only --set t_max=N may change, to extend the run)");
+    RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
+    apply_resume_overrides(opt.overrides, config);
     Trainer trainer(config, opt.resume, /*resume=*/true, TrainerOptions{!opt.quiet});
     return train_and_report(trainer);
   }
@@ -119,7 +120,8 @@ Command add_train_command(CLI::App& app) {
   sub->add_option("--seed", opt->seed, "Run seed (overrides the config)");
   sub->add_option("--out", opt->out, "Run folder (default results/<name>__seed<k>__<time>)");
   sub->add_option("--resume", opt->resume,
-                  "Continue the run in this folder from its last checkpoint");
+                  "Continue the run in this folder from its last checkpoint (with --set t_max=N: "
+                  "to a new budget)");
   sub->add_flag("--quiet", opt->quiet, "No progress lines");
   return [opt] { return run_train(*opt); };
 }

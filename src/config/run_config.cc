@@ -274,6 +274,20 @@ RunConfig load_resolved_config(const std::string& path) {
   return config;
 }
 
+void apply_resume_overrides(const std::vector<std::string>& overrides, RunConfig& config) {
+  for (const std::string& o : overrides) {
+    std::string key;
+    const YAML::Node value = parse_set_value(o, key);
+    if (key != "t_max")
+      throw ConfigError("--set " + o +
+                        ": --resume accepts only --set t_max=N (a new budget for "
+                        "the run it continues); '" +
+                        key + "' would change that run");
+    find_field(key)->read(config, value, "--set");
+    validate_run_config(config, "--set");
+  }
+}
+
 std::string run_config_to_yaml(const RunConfig& config) {
   YAML::Emitter e;
   e << YAML::BeginMap;

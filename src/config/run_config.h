@@ -85,6 +85,11 @@ RunConfig load_run_config(const ConfigRequest& request);
 // Reads a resolved config.yaml (as written by run_config_to_yaml) — for eval and resume.
 RunConfig load_resolved_config(const std::string& path);
 
+// The --set overrides a resumed run accepts: only `t_max` (a new budget for the run it continues,
+// e.g. to train a finished run for longer). Any other key, or a value that is not a positive
+// integer, is a ConfigError naming it.
+void apply_resume_overrides(const std::vector<std::string>& overrides, RunConfig& config);
+
 // Every key, env section included, as YAML.
 std::string run_config_to_yaml(const RunConfig& config);
 

@@ -124,6 +124,11 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
       throw std::runtime_error("--resume " + run_dir_ + ": no checkpoint found in " + run_dir_ +
                                "/checkpoints");
     load_checkpoint(ckpt);
+    if (config_.t_max < t_env_)
+      throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
+                        " is below the checkpoint's t_env " + std::to_string(t_env_));
+    // The run's config.yaml records its budget, which --set t_max=N may have changed.
+    write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
   } else {
     write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
   }

@@ -236,6 +236,32 @@ TEST(RunConfig, BadValuesNameTheKey) {
   EXPECT_NO_THROW(load("areq_vdn"));
 }
 
+// --resume takes a new budget and nothing else.
+TEST(RunConfig, ResumeOverridesChangeOnlyTheBudget) {
+  RunConfig config = load("areq");
+  apply_resume_overrides({"t_max=3000000"}, config);
+  EXPECT_EQ(config.t_max, 3000000);
+  EXPECT_EQ(config.lr, load("areq").lr);
+  auto error = [&](const std::string& o) {
+    RunConfig c = load("areq");
+    try {
+      apply_resume_overrides({o}, c);
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string msg = error("lr=0.01");
+  EXPECT_TRUE(contains(msg, "'lr' would change that run")) << msg;
+  EXPECT_TRUE(contains(msg, "only --set t_max=N")) << msg;
+  msg = error("t_max=-5");
+  EXPECT_TRUE(contains(msg, "t_max")) << msg;
+  EXPECT_TRUE(contains(msg, "-5")) << msg;
+  msg = error("t_max=lots");
+  EXPECT_TRUE(contains(msg, "t_max")) << msg;
+  EXPECT_TRUE(contains(msg, "lots")) << msg;
+}
+
 void expect_same(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.name, b.name);
   EXPECT_EQ(a.scenario, b.scenario);

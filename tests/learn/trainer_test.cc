@@ -263,6 +263,47 @@ TEST(TrainerResume, ContinuesEveryCounterAndMatchesTheUninterruptedRun) {
   fs::remove_all(b);
 }
 
+// A finished run resumed with a larger t_max trains on to the new budget from its last
+// checkpoint, and its config.yaml records the new budget; a t_max below the checkpoint is an
+// error naming both.
+TEST(TrainerResume, AFinishedRunExtendsToANewBudget) {
+  RunConfig config = tiny_config(
+      "areq_vdn", {"t_max=400", "batch_size_run=2", "test_interval=200", "log_interval=200",
+                   "save_interval=200", "embed_dim=16", "rnn_hidden_dim=16"});
+  const fs::path dir = test_dir();
+  Trainer(config, dir.string(), false, TrainerOptions{false}).run();
+  const Csv before = read_csv(dir / "metrics.csv");
+  const int64_t t_end = checkpoint_steps(dir).back();
+  ASSERT_GE(t_end, 400);
+  ASSERT_LT(t_end, 800);
+
+  RunConfig lower = load_resolved_config((dir / "config.yaml").string());
+  apply_resume_overrides({"t_max=100"}, lower);
+  try {
+    Trainer(lower, dir.string(), /*resume=*/true, TrainerOptions{false});
+    FAIL() << "t_max below the checkpoint accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("t_max = 100 is below the checkpoint's t_env " +
+                                         std::to_string(t_end)),
+              std::string::npos)
+        << e.what();
+  }
+
+  RunConfig longer = load_resolved_config((dir / "config.yaml").string());
+  EXPECT_EQ(longer.t_max, 400);  // the failed resume left config.yaml alone
+  apply_resume_overrides({"t_max=800"}, longer);
+  Trainer(longer, dir.string(), /*resume=*/true, TrainerOptions{false}).run();
+  EXPECT_EQ(load_resolved_config((dir / "config.yaml").string()).t_max, 800);
+  EXPECT_GE(checkpoint_steps(dir).back(), 800);
+  const Csv after = read_csv(dir / "metrics.csv");
+  ASSERT_GT(after.rows.size(), before.rows.size());
+  for (size_t r = 0; r < before.rows.size(); ++r) EXPECT_EQ(after.rows[r], before.rows[r]) << r;
+  EXPECT_GE(after.value(after.rows.size() - 1, "t_env"), 800);
+  EXPECT_GT(after.value(after.rows.size() - 1, "updates"),
+            before.value(before.rows.size() - 1, "updates"));
+  fs::remove_all(dir);
+}
+
 TEST(TrainerResume, LatestCheckpointIsTheLargestCompleteOne) {
   const fs::path dir = test_dir();
   EXPECT_EQ(latest_checkpoint(dir.string()), "");  // no folder at all

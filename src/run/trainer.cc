@@ -127,11 +127,9 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
     if (config_.t_max < t_env_)
       throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
                         " is below the checkpoint's t_env " + std::to_string(t_env_));
-    // The run's config.yaml records its budget, which --set t_max=N may have changed.
-    write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
-  } else {
-    write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
   }
+  // A new run's resolved config, or a resumed run's, whose budget --set t_max=N may have changed.
+  write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
 }
 
 void Trainer::save_checkpoint() {

@@ -36,7 +36,8 @@ struct TrainerOptions {
 
 class Trainer {
  public:
-  // A new run in `run_dir` (created; config.yaml written), or a resumed one when `resume`.
+  // A new run in `run_dir` (created; config.yaml written), or a resumed one when `resume` (its
+  // config.yaml rewritten: `config` may carry a new t_max, not below the checkpoint's t_env).
   Trainer(const RunConfig& config, std::string run_dir, bool resume, TrainerOptions options = {});
   // Trains to t_max. Returns the final test summary.
   RoundSummary run();

@@ -315,6 +315,43 @@ TEST(QLearnerLoss, MatchesHandAssembledEq7) {
   EXPECT_EQ(learner->updates(), 1);
 }
 
+// The target of step t is read from the target mixer on the next state s_{t+1} (eq. 5), by hand:
+// with M = N the in-target minimum is over every member, so y_t = r_t + gamma (1 - term_t)
+// mixer-(max_a min_m Q^m-(t+1, a); s_{t+1}), the target networks being the online ones at the
+// start. The states differ from step to step, so reading s_t instead would change the targets.
+TEST(QLearnerLoss, TargetMixerReadsTheNextState) {
+  const RunConfig config = small_config("areq", {"ensemble_subset=4"});
+  const EnvSpec spec = make_spec(config.env);
+  auto learner = make_learner(config, 8);
+  torch::manual_seed(80);
+  EpisodeBatch batch = random_batch(spec, {3, 2});
+  batch.terminated[0][2] = 1.0f;
+  const int64_t N = 4, T = 3, B = 2, n = 2;
+  double want_y = 0, cells = 0;
+  {
+    torch::NoGradGuard no_grad;
+    const ObsBatch obs = obs_from_batch(batch, learner->features());
+    torch::Tensor h = learner->target_agent()->initial_hidden(B * n);
+    const torch::Tensor q =
+        learner->target_agent()->forward(obs, T + 1, h).view({N, T + 1, B, n, 5});
+    const torch::Tensor q_max = std::get<0>(std::get<0>(q.min(0)).max(-1));  // [T+1, B, n]
+    for (int64_t t = 0; t < T; ++t)
+      for (int64_t b = 0; b < B; ++b) {
+        if (batch.filled[b][t].item<float>() == 0) continue;
+        MixerInput in;
+        in.q = q_max[t + 1][b].view({1, 1, n});
+        in.state = batch.state[b][t + 1].unsqueeze(0);
+        const double next = learner->target_mixer()->forward(in)[0][0].item<double>();
+        want_y += batch.reward[b][t].item<double>() +
+                  0.99 * (1.0 - batch.terminated[b][t].item<double>()) * next;
+        cells += 1;
+      }
+  }
+  ASSERT_EQ(cells, 5);
+  const LearnerStats stats = learner->train(batch);
+  EXPECT_NEAR(stats.target_mean, want_y / cells, 1e-5 * std::max(1.0, std::abs(want_y / cells)));
+}
+
 // td_lambda > 0: the targets are lambda-returns over each episode (learn/td_targets.h). With the
 // target mixer a constant V = 2, by hand for an episode terminated at its 3rd step and one
 // truncated after 2: y_last = r (terminated) or r + gamma V (truncated), and before it

@@ -33,6 +33,9 @@ int run_replay(const ReplayArgs& a) {
   const std::string ext = std::filesystem::path(a.out).extension().string();
   if (ext != ".gif" && ext != ".html")
     throw std::invalid_argument("output '" + a.out + "': expected a .gif or .html file name");
+  if (a.fov > 0 && a.fov % 2 == 0)
+    throw std::invalid_argument("--fov " + std::to_string(a.fov) +
+                                ": expected an odd field-of-view side (11 for an 11x11 view)");
   std::vector<LoadedEpisode> episodes = load_replay_episodes(a.file);
   // The field-of-view side: --fov when given, else the record's, else the paper's 11.
   for (LoadedEpisode& e : episodes) {

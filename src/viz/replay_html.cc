@@ -27,10 +27,13 @@ std::string viewer_data_json(const std::vector<LoadedEpisode>& episodes,
         {{"index", k}, {"line", e.line}, {"record", json::parse(to_json_line(e.record))}});
   }
   ReplayStyle style;
-  style.fov = o.fov;
   style.trail = o.trail;
   style.fov_agent = o.fov_agent;
-  for (int k : indices) validate_style(style, episodes[static_cast<size_t>(k)].record);
+  for (int k : indices) {
+    const EpisodeRecord& record = episodes[static_cast<size_t>(k)].record;
+    style.fov = record.fov > 0 ? record.fov : o.fov;  // the side the viewer draws (rec.fov || fov)
+    validate_style(style, record);
+  }
   if (o.delay_ms < 10 || o.delay_ms > 60000)
     throw std::invalid_argument("frame delay " + std::to_string(o.delay_ms) +
                                 " ms is not in 10..60000");

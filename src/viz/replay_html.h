@@ -17,7 +17,7 @@ namespace areq {
 struct ReplayHtmlOptions {
   std::string title = "areq replay";
   std::string source;  // shown in the page: the file the episodes came from
-  int fov = 11;        // field-of-view side
+  int fov = 11;        // field-of-view side for records that do not carry their own "fov"
   int fov_agent = -1;  // agent whose field of view is shown at first; -1 for none
   int trail = 3;
   int delay_ms = 200;  // playback speed

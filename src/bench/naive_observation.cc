@@ -125,7 +125,7 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
       for (int k = 0; k < s.n_goals; ++k) {
         const int d = collected[k] ? -1 : astar_distance(grid, agents[i], goals[k]);
         out.state[i * s.n_goals + k] =
-            d < 0 ? -1.0f : static_cast<float>(d) / static_cast<float>(grid.num_cells());
+            d < 0 ? -1.0f : static_cast<float>(d) / static_cast<float>(geodesic_scale(grid));
       }
   }
 }

@@ -360,14 +360,14 @@ void GapEnv::write_observations(const ObsOut& out) const {
           "write_observations: the state needs the distance fields, which "
           "set_compute_distance_fields(false) turned off");
     }
-    const float cells = static_cast<float>(grid_.num_cells());
+    const float scale = static_cast<float>(geodesic_scale(grid_));
     for (int i = 0; i < s.n_agents; ++i) {
       const int32_t* dist =
           geodesic_.data() + static_cast<size_t>(grid_.index(agents_[i])) * s.n_goals;
       float* geo = out.state + i * s.n_goals;
       for (int k = 0; k < s.n_goals; ++k)
         geo[k] =
-            collected_[k] || dist[k] == kUnreachable ? -1.0f : static_cast<float>(dist[k]) / cells;
+            collected_[k] || dist[k] == kUnreachable ? -1.0f : static_cast<float>(dist[k]) / scale;
     }
   }
 }

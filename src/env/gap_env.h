@@ -136,6 +136,11 @@ class GapEnv {
   mutable std::vector<std::pair<int, int>> goal_scratch_;  // (squared distance, goal id)
 };
 
+// The divisor of s_geodesic's path lengths: rows + cols, the map's Manhattan extent, so that
+// typical distances are O(0.1-1). DESIGN §2 divides by rows * cols, which made them ~0.04: next to
+// the state's 0/1 map cells a mixer trained with Adam all but ignored them (docs/environment.md).
+inline int geodesic_scale(const Grid& grid) { return grid.rows() + grid.cols(); }
+
 // ASCII picture of the current episode: '#' wall, '.' free, '*' goal, agents as 0-9 then a-z
 // then A-Z (beyond 62 agents: '@').
 std::string render_ascii(const GapEnv& env);

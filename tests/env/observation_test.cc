@@ -222,13 +222,14 @@ TEST(Observation, GoalDistUsesRectangularDiagonal) {
   for (int k = 1; k < 8; ++k) EXPECT_EQ(buf.goal_dist[k], -1.0f);
 }
 
-// State layout on a walled 5x5 map (25 cells), FOV 5 (R = 2), 2 agents, 3 goals:
+// State layout on a walled 5x5 map (geodesic divisor rows + cols = 10), FOV 5 (R = 2),
+// 2 agents, 3 goals:
 //   #####     a0 (1,1), a1 (3,3); g0 (1,3), g1 (3,1), g2 (2,3)
 //   #...#     geodesic a0: g0 2, g1 2, g2 3 (around the pillar (2,2) via (1,2),(1,3))
 //   #.#.#              a1: g0 2, g1 2, g2 1
 //   #...#
 //   #####
-// state = [2,2,3, 2,2,1]/25 then per agent [obstacles, agents, goals] 5x5 each.
+// state = [2,2,3, 2,2,1]/10 then per agent [obstacles, agents, goals] 5x5 each.
 TEST(Observation, StateLayoutGeodesicThenThreeChannelMaps) {
   const std::vector<std::string> map = {"#####", "#...#", "#.#.#", "#...#", "#####"};
   GapEnv env(hand_config(2, 3, 5));
@@ -237,7 +238,7 @@ TEST(Observation, StateLayoutGeodesicThenThreeChannelMaps) {
   ASSERT_EQ(s.state_size(), 6 + 2 * 3 * 25);
   Filled buf(s);
   env.write_observations(buf.view());
-  const std::vector<float> geo = {2 / 25.f, 2 / 25.f, 3 / 25.f, 2 / 25.f, 2 / 25.f, 1 / 25.f};
+  const std::vector<float> geo = {0.2f, 0.2f, 0.3f, 0.2f, 0.2f, 0.1f};
   for (int q = 0; q < 6; ++q) EXPECT_FLOAT_EQ(buf.state[q], geo[q]) << q;
   const float* m0 = buf.state.data() + 6;
   // a0 (1,1) sees rows -1..3, cols -1..3.
@@ -259,7 +260,7 @@ TEST(Observation, StateLayoutGeodesicThenThreeChannelMaps) {
   const int32_t actions[] = {kStay, kUp};
   ASSERT_EQ(env.step(actions).goals_collected, 1);
   env.write_observations(buf.view());
-  const std::vector<float> geo2 = {2 / 25.f, 2 / 25.f, -1.f, 1 / 25.f, 3 / 25.f, -1.f};
+  const std::vector<float> geo2 = {0.2f, 0.2f, -1.f, 0.1f, 0.3f, -1.f};
   for (int q = 0; q < 6; ++q) EXPECT_FLOAT_EQ(buf.state[q], geo2[q]) << q;
   // a0 now sees a1 at (+1,+2) and no longer g2.
   expect_window(m0 + 25, {"00000", "00000", "00000", "00001", "00000"}, "a0 agents after");
@@ -276,7 +277,7 @@ TEST(Observation, UnreachableGoalGeodesic) {
   env.write_observations(buf.view());
   EXPECT_EQ(env.geodesic(env.grid().index(0, 0), 0), -1);
   EXPECT_FLOAT_EQ(buf.state[0], -1.0f);
-  EXPECT_FLOAT_EQ(buf.state[1], 3.0f / 15.0f);
+  EXPECT_FLOAT_EQ(buf.state[1], 3.0f / 8.0f);  // path length 3, divisor rows + cols = 3 + 5
 }
 
 // Null pointers skip parts; each part written alone equals the part of a full write.
@@ -430,7 +431,7 @@ TEST(Geodesic, EnvFieldsMatchDijkstraOnMapsWithoutWallRing) {
 }
 
 // GapEnv::geodesic after reset on generated maps (three sizes, 200 maps in all) equals Dijkstra
-// from each goal, for every cell, and the state's s_geodesic is that distance / (rows*cols).
+// from each goal, for every cell, and the state's s_geodesic is that distance / (rows + cols).
 TEST(Geodesic, EnvFieldsMatchDijkstraOnGeneratedMaps) {
   ScenarioConfig c;
   c.n_agents = 3;
@@ -453,14 +454,14 @@ TEST(Geodesic, EnvFieldsMatchDijkstraOnGeneratedMaps) {
               << "size " << size << " seed " << seed << " goal " << k << " cell " << cell;
       }
       env.write_observations(buf.view());
-      const float cells = static_cast<float>(env.grid().num_cells());
+      const float scale = static_cast<float>(env.grid().rows() + env.grid().cols());
       for (int i = 0; i < c.n_agents; ++i)
         for (int k = 0; k < c.n_goals; ++k) {
           const int d =
               dijkstra_from(rows, env.goal_cells()[k].row,
                             env.goal_cells()[k].col)[env.grid().index(env.agent_cells()[i])];
           ASSERT_GE(d, 0);  // spawned in one component, so always reachable
-          ASSERT_EQ(buf.state[i * c.n_goals + k], static_cast<float>(d) / cells);
+          ASSERT_EQ(buf.state[i * c.n_goals + k], static_cast<float>(d) / scale);
         }
     }
   }

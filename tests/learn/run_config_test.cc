@@ -62,7 +62,7 @@ RunConfig load(const std::string& preset, const std::string& scenario = "",
 
 TEST(RunConfig, KnownPresetsAreThePapersRows) {
   EXPECT_EQ(known_presets(),
-            (std::vector<std::string>{"areq", "areq_vdn", "areq_wo_atten", "areq_wo_re",
+            (std::vector<std::string>{"areq", "areq_tdl", "areq_vdn", "areq_wo_atten", "areq_wo_re",
                                       "areq_wo_re_utd1", "areq_wo_sgeo", "qmix_rnn", "qplex",
                                       "vdn_rnn"}));
 }
@@ -91,10 +91,12 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     bool id_and_last_action;
     const char* optimizer;
     int64_t t_max;
+    double td_lambda = 0.0;
   };
   const std::vector<std::string> both = {"geodesic", "map"};
   const std::vector<Want> wants = {
       {"areq", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000},
+      {"areq_tdl", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6},
       {"areq_wo_atten", "fc", 4, 2, "qmix", both, 3, false, "adam", 1500000},
       {"areq_wo_sgeo", "attention", 4, 2, "qmix", {"map"}, 3, false, "adam", 1500000},
       {"areq_wo_re", "attention", 1, 1, "qmix", both, 3, false, "adam", 1500000},
@@ -118,6 +120,7 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     EXPECT_EQ(c.obs_last_action, w.id_and_last_action);
     EXPECT_EQ(c.optimizer, w.optimizer);
     EXPECT_EQ(c.t_max, w.t_max);
+    EXPECT_DOUBLE_EQ(c.td_lambda, w.td_lambda);
     // Defaults from default.yaml that no preset changes (DESIGN §4).
     EXPECT_DOUBLE_EQ(c.gamma, 0.99);
     EXPECT_DOUBLE_EQ(c.lr, 0.0005);

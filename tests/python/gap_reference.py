@@ -87,9 +87,9 @@ class Reference:
     def state(self, agents, collected):
         """[s_geodesic (n*g), s_map (n*3*fov*fov)]."""
         agents = [tuple(a) for a in agents]
-        cells = self.rows * self.cols
+        scale = self.rows + self.cols  # GapEnv's geodesic_scale
         geo = np.array(
-            [[-1.0 if k in collected else self.fields[k][a] / cells for k in range(len(self.goals))]
+            [[-1.0 if k in collected else self.fields[k][a] / scale for k in range(len(self.goals))]
              for a in agents])
         maps = np.stack([self._view(i, agents, collected, 3) for i in range(len(agents))])
         return np.concatenate([geo.ravel(), maps.ravel()]).astype(np.float32)

@@ -46,6 +46,7 @@ epsilon_anneal_time: 50000
 # Evaluation, logging, checkpoints
 test_interval: 10000      # env steps between evaluations
 test_nepisode: 32         # greedy test episodes per evaluation (fixed, unseen seeds)
+final_test_nepisode: 512  # after training: the final policy on this many test episodes -> final_eval.json (0: skip)
 log_interval: 10000       # env steps between progress lines
 save_interval: 100000     # env steps between checkpoints (0: only the final one)
 save_buffer: false        # include the replay buffer in checkpoints

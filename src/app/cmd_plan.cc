@@ -56,7 +56,7 @@ int run_plan(const PlanOptions& opt) {
       throw ConfigError(
           "--run takes the scenario, seed and test_nepisode from the run's config.yaml; drop "
           "--config, --scenario, --set and --seed");
-    config = load_resolved_config((fs::path(opt.run) / "config.yaml").string());
+    config = load_run_folder_config(opt.run);
   } else {
     ConfigRequest request;
     request.preset = opt.config;

@@ -42,7 +42,7 @@ int run_train(const TrainOptions& opt) {
       throw ConfigError(
           "--resume continues a run with its saved config.yaml; drop --scenario, --seed and "
           "--out (only --set t_max=N may change, to extend the run)");
-    RunConfig config = load_resolved_config((fs::path(opt.resume) / "config.yaml").string());
+    RunConfig config = load_run_folder_config(opt.resume);
     apply_resume_overrides(opt.overrides, config);
     Trainer trainer(config, opt.resume, /*resume=*/true, TrainerOptions{!opt.quiet});
     return train_and_report(trainer);
@@ -69,7 +69,7 @@ struct EvalOptions {
 };
 
 int run_eval(const EvalOptions& opt) {
-  const RunConfig config = load_resolved_config((fs::path(opt.run) / "config.yaml").string());
+  const RunConfig config = load_run_folder_config(opt.run);
   std::string ckpt;
   if (opt.checkpoint >= 0) {
     ckpt = (fs::path(opt.run) / "checkpoints" / std::to_string(opt.checkpoint)).string();
@@ -94,16 +94,10 @@ int run_eval(const EvalOptions& opt) {
     for (const auto& r : records) writer.write_line(to_json_line(r));
     writer.close();
   }
-  std::cout << nlohmann::json({{"run", opt.run},
-                               {"checkpoint", fs::path(ckpt).filename().string()},
-                               {"episodes", s.episodes},
-                               {"test_goals_found_mean", s.goals_found_mean},
-                               {"test_success_rate", s.success_rate},
-                               {"test_return_mean", s.return_mean},
-                               {"test_ep_length_mean", s.ep_length_mean},
-                               {"test_collisions_mean", s.collisions_mean}})
-                   .dump()
-            << "\n";
+  nlohmann::json line = test_metrics_json(s);
+  line["run"] = opt.run;
+  line["checkpoint"] = fs::path(ckpt).filename().string();
+  std::cout << line.dump() << "\n";
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <functional>
+#include <iostream>
 #include <sstream>
 
 #include "config/scenario_loader.h"
@@ -53,6 +54,7 @@ void read_value(std::vector<std::string>& out, const YAML::Node& v, const std::s
 }
 
 void write_value(YAML::Emitter& e, const std::vector<std::string>& v) { e << YAML::Flow << v; }
+void write_value(YAML::Emitter& e, double v) { e << shortest_double_text(v); }
 template <typename T>
 void write_value(YAML::Emitter& e, const T& v) {
   e << v;
@@ -104,6 +106,7 @@ const std::vector<Field>& fields() {
       field("epsilon_anneal_time", &RunConfig::epsilon_anneal_time),
       field("test_interval", &RunConfig::test_interval),
       field("test_nepisode", &RunConfig::test_nepisode),
+      field("final_test_nepisode", &RunConfig::final_test_nepisode),
       field("log_interval", &RunConfig::log_interval),
       field("save_interval", &RunConfig::save_interval),
       field("save_buffer", &RunConfig::save_buffer),
@@ -255,7 +258,8 @@ RunConfig load_run_config(const ConfigRequest& request) {
   return config;
 }
 
-RunConfig load_resolved_config(const std::string& path) {
+RunConfig load_resolved_config(const std::string& path,
+                               std::vector<std::string>* keys_from_defaults) {
   const YAML::Node root = load_yaml_file(path);
   YAML::Node merged;
   RunConfig config;
@@ -268,9 +272,31 @@ RunConfig load_resolved_config(const std::string& path) {
     else
       merged[key] = item.second;
   }
+  // A run folder written before a key existed: that key takes default.yaml's value, which by
+  // rule (docs/configuration.md) is the behaviour of the builds before the key was added.
+  std::vector<Field const*> missing;
+  for (const Field& f : fields())
+    if (!merged[f.key]) missing.push_back(&f);
+  if (!missing.empty()) {
+    const YAML::Node base = load_yaml_file(find_config_file("default", "config"));
+    for (const Field* f : missing) {
+      merged[f->key] = base[f->key];
+      if (keys_from_defaults) keys_from_defaults->push_back(f->key);
+    }
+  }
   read_all_fields(config, merged, {}, path);
   validate_scenario(config.env, path);
   validate_run_config(config, path);
+  return config;
+}
+
+RunConfig load_run_folder_config(const std::string& run_dir) {
+  const std::string path = (fs::path(run_dir) / "config.yaml").string();
+  std::vector<std::string> defaulted;
+  RunConfig config = load_resolved_config(path, &defaulted);
+  for (const std::string& key : defaulted)
+    std::cerr << "note: " << path << " has no " << key
+              << " (written by an older build); using default.yaml's value\n";
   return config;
 }
 
@@ -356,6 +382,8 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   positive("test_interval", static_cast<double>(c.test_interval));
   if (c.test_nepisode < 0)
     fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 0");
+  if (c.final_test_nepisode < 0)
+    fail("final_test_nepisode", std::to_string(c.final_test_nepisode), "an integer >= 0");
   positive("log_interval", static_cast<double>(c.log_interval));
   if (c.save_interval < 0)
     fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");

@@ -60,6 +60,8 @@ struct RunConfig {
   // Evaluation, logging, checkpoints.
   int64_t test_interval = 0;
   int test_nepisode = 0;
+  int final_test_nepisode =
+      0;  // greedy episodes of the final evaluation (final_eval.json; 0: none)
   int64_t log_interval = 0;
   int64_t save_interval = 0;
   bool save_buffer = false;
@@ -82,8 +84,15 @@ struct ConfigRequest {
 // Layers default.yaml <- scenario <- preset <- overrides and validates the result.
 RunConfig load_run_config(const ConfigRequest& request);
 
-// Reads a resolved config.yaml (as written by run_config_to_yaml) — for eval and resume.
-RunConfig load_resolved_config(const std::string& path);
+// Reads a resolved config.yaml (as written by run_config_to_yaml) — for eval and resume. A key
+// the file lacks (a run folder written before that key existed) takes default.yaml's value; its
+// name is appended to *keys_from_defaults when that is given.
+RunConfig load_resolved_config(const std::string& path,
+                               std::vector<std::string>* keys_from_defaults = nullptr);
+
+// load_resolved_config of RUN_DIR/config.yaml for the CLI (eval, --resume, plan --run): prints a
+// note on stderr naming each key taken from default.yaml.
+RunConfig load_run_folder_config(const std::string& run_dir);
 
 // The --set overrides a resumed run accepts: only `t_max` (a new budget for the run it continues,
 // e.g. to train a finished run for longer). Any other key, or a value that is not a positive

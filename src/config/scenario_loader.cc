@@ -191,18 +191,19 @@ std::string scenario_to_yaml(const ScenarioConfig& c) {
   e << YAML::Key << "n_goals" << YAML::Value << c.n_goals;
   e << YAML::Key << "size" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.maze.size_min
     << c.maze.size_max << YAML::EndSeq;
-  e << YAML::Key << "density" << YAML::Value << YAML::Flow << YAML::BeginSeq << c.maze.density_min
-    << c.maze.density_max << YAML::EndSeq;
+  e << YAML::Key << "density" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << shortest_double_text(c.maze.density_min) << shortest_double_text(c.maze.density_max)
+    << YAML::EndSeq;
   e << YAML::Key << "wall_components" << YAML::Value << YAML::Flow << YAML::BeginSeq
     << c.maze.wall_components_min << c.maze.wall_components_max << YAML::EndSeq;
-  e << YAML::Key << "go_straight" << YAML::Value << c.maze.go_straight;
+  e << YAML::Key << "go_straight" << YAML::Value << shortest_double_text(c.maze.go_straight);
   e << YAML::Key << "map_file" << YAML::Value << c.map_file;
   e << YAML::Key << "fov" << YAML::Value << c.fov;
   e << YAML::Key << "max_local_goals" << YAML::Value << c.max_local_goals;
   e << YAML::Key << "episode_limit" << YAML::Value << c.episode_limit;
-  e << YAML::Key << "reward_step" << YAML::Value << c.reward_step;
-  e << YAML::Key << "reward_goal" << YAML::Value << c.reward_goal;
-  e << YAML::Key << "reward_collision" << YAML::Value << c.reward_collision;
+  e << YAML::Key << "reward_step" << YAML::Value << shortest_double_text(c.reward_step);
+  e << YAML::Key << "reward_goal" << YAML::Value << shortest_double_text(c.reward_goal);
+  e << YAML::Key << "reward_collision" << YAML::Value << shortest_double_text(c.reward_collision);
   e << YAML::Key << "max_map_attempts" << YAML::Value << c.max_map_attempts;
   e << YAML::EndMap;
   return std::string(e.c_str()) + "\n";

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstdlib>
 
 #include "env/scenario.h"
@@ -14,6 +15,19 @@ std::string yaml_text(const YAML::Node& v) {
   YAML::Emitter e;
   e << YAML::Flow << v;
   return e.c_str();
+}
+
+std::string shortest_double_text(double value) {
+  char text[32];
+  for (int digits = 1; digits <= 17; ++digits) {
+    std::snprintf(text, sizeof text, "%.*g", digits, value);
+    if (std::strtod(text, nullptr) == value) break;
+  }
+  std::string out = text;
+  // 1e-05 -> 1.0e-05: YAML 1.1 readers (PyYAML) take an exponent without a '.' for a string.
+  const size_t e = out.find('e');
+  if (e != std::string::npos && out.find('.') == std::string::npos) out.insert(e, ".0");
+  return out;
 }
 
 namespace {

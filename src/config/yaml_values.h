@@ -14,6 +14,11 @@ namespace areq {
 
 std::string yaml_text(const YAML::Node& value);  // the value as one line of flow YAML
 
+// The shortest %g text that reads back (strtod) as exactly `value`: 0.99, not yaml-cpp's
+// 0.98999999999999999. An exponent gets a '.' (1.0e-05), which YAML 1.1 readers need to see a
+// number. For writing resolved configs people read.
+std::string shortest_double_text(double value);
+
 // Each throws ConfigError "<source>: <key> = <value> is invalid: expected <what>".
 int64_t yaml_int(const YAML::Node& value, const std::string& source, const std::string& key);
 uint64_t yaml_uint(const YAML::Node& value, const std::string& source, const std::string& key);

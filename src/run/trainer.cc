@@ -67,6 +67,15 @@ RoundSummary evaluate(QLearner& learner, const RunConfig& config, int episodes,
   return RoundSummary::of(runner.run_round(learner, 0.0, unused, nullptr, records));
 }
 
+nlohmann::json test_metrics_json(const RoundSummary& s) {
+  return {{"episodes", s.episodes},
+          {"test_goals_found_mean", s.goals_found_mean},
+          {"test_success_rate", s.success_rate},
+          {"test_return_mean", s.return_mean},
+          {"test_ep_length_mean", s.ep_length_mean},
+          {"test_collisions_mean", s.collisions_mean}};
+}
+
 std::string apply_thread_settings(const RunConfig& config) {
   at::set_num_threads(config.torch_threads);
   if (config.blas_threads > 0) set_blas_threads(config.blas_threads);
@@ -329,6 +338,25 @@ RoundSummary Trainer::run() {
       (fs::path(run_dir_) / "replays" / ("test_" + std::to_string(t_env_) + ".jsonl")).string());
   for (const auto& r : records) writer.write_line(to_json_line(r));
   writer.close();
+  // The final policy on many test episodes: 32 give a success rate to about +-0.08 (one standard
+  // error at 0.75), and the fixed 32 can be easier or harder than the test stream as a whole
+  // (docs/training.md). The first test_nepisode of them are the 32 of metrics.csv.
+  if (config_.final_test_nepisode > 0) {
+    const auto t0 = Clock::now();
+    const RoundSummary final_test =
+        evaluate(learner_, config_, config_.final_test_nepisode, nullptr);
+    nlohmann::json j = test_metrics_json(final_test);
+    j["checkpoint"] = std::to_string(t_env_);
+    j["t_env"] = t_env_;
+    write_text_atomically(fs::path(run_dir_) / "final_eval.json", j.dump(2) + "\n");
+    if (options_.progress) {
+      std::fprintf(stderr,
+                   "final evaluation: test success %.3f, goals found %.2f on %d test episodes "
+                   "(%.1f s; final_eval.json)\n",
+                   final_test.success_rate, final_test.goals_found_mean, final_test.episodes,
+                   seconds_since(t0));
+    }
+  }
   return last_test;
 }
 

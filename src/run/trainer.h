@@ -4,6 +4,7 @@
 // env steps (and at the start and the end); a metrics row per evaluation; atomic checkpoints.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -20,6 +21,10 @@ uint64_t train_seed(const RunConfig& config);
 // Greedy evaluation on `episodes` test episodes (the first `episodes` of the run's test set).
 RoundSummary evaluate(QLearner& learner, const RunConfig& config, int episodes,
                       std::vector<EpisodeRecord>* records);
+
+// An evaluation's test metrics as JSON: `episodes` and the test_* means (what `areq eval` prints
+// and RUN_DIR/final_eval.json holds, with the checkpoint added).
+nlohmann::json test_metrics_json(const RoundSummary& summary);
 
 // Applies the config's thread settings (DESIGN §6) and returns them as text for logs.
 std::string apply_thread_settings(const RunConfig& config);
@@ -39,7 +44,9 @@ class Trainer {
   // A new run in `run_dir` (created; config.yaml written), or a resumed one when `resume` (its
   // config.yaml rewritten: `config` may carry a new t_max, not below the checkpoint's t_env).
   Trainer(const RunConfig& config, std::string run_dir, bool resume, TrainerOptions options = {});
-  // Trains to t_max. Returns the final test summary.
+  // Trains to t_max, then plays the final policy's test episodes into replays/ and, when
+  // final_test_nepisode > 0, evaluates it on that many test episodes into final_eval.json.
+  // Returns the last test summary of metrics.csv (test_nepisode episodes).
   RoundSummary run();
   const std::string& run_dir() const { return run_dir_; }
 

@@ -4,12 +4,14 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <string>
 #include <vector>
 
 #include "config/scenario_loader.h"
+#include "config/yaml_values.h"
 #include "env/gap_env.h"
 
 namespace areq {
@@ -194,7 +196,32 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   EXPECT_DOUBLE_EQ(back.reward_collision, -2.5);
   EXPECT_EQ(back.max_map_attempts, 7);
   EXPECT_TRUE(back.map_file.empty());
+  // Doubles are written as people write them, not with 17 digits.
+  EXPECT_TRUE(contains(yaml, "density: [0.1, 0.3]"));
+  EXPECT_TRUE(contains(yaml, "go_straight: 0.8\n"));
+  EXPECT_TRUE(contains(yaml, "reward_collision: -2.5\n"));
   std::remove(path.c_str());
+}
+
+// The shortest text that reads back as the same double: hand-checked cases, and values that
+// need 16 or 17 digits (0.1 + 0.2 is 0.30000000000000004, the double after 0.3).
+TEST(YamlValues, ShortestDoubleTextIsShortAndExact) {
+  EXPECT_EQ(shortest_double_text(0.99), "0.99");
+  EXPECT_EQ(shortest_double_text(0.0005), "0.0005");
+  EXPECT_EQ(shortest_double_text(1e-05), "1.0e-05");
+  EXPECT_EQ(shortest_double_text(2.5e-07), "2.5e-07");
+  EXPECT_EQ(shortest_double_text(5.0), "5");
+  EXPECT_EQ(shortest_double_text(-1.0), "-1");
+  EXPECT_EQ(shortest_double_text(0.0), "0");
+  EXPECT_EQ(shortest_double_text(1500000.0), "1.5e+06");
+  EXPECT_EQ(shortest_double_text(123456.0), "123456");
+  EXPECT_EQ(shortest_double_text(0.1 + 0.2), "0.30000000000000004");
+  for (const double v : {0.1 + 0.2, 0.00012345678901234567, 0.98765432109876543, 1.0 / 3.0,
+                         2.0 / 3.0 * 1e-300, 123456789.123456789, -0.6}) {
+    const std::string text = shortest_double_text(v);
+    EXPECT_EQ(std::strtod(text.c_str(), nullptr), v) << text;
+    EXPECT_LE(text.size(), 24u) << text;
+  }
 }
 
 // tests/data/pocket_scenario.yaml names `map_file: pocket.txt`, relative to the YAML's folder.

@@ -149,6 +149,7 @@ TEST(RunConfig, DefaultsAloneLoad) {
   EXPECT_EQ(c.epsilon_anneal_time, 50000);
   EXPECT_EQ(c.test_interval, 10000);
   EXPECT_EQ(c.test_nepisode, 32);
+  EXPECT_EQ(c.final_test_nepisode, 512);
 }
 
 TEST(RunConfig, LayersApplyDefaultThenScenarioThenPresetThenSet) {
@@ -231,6 +232,9 @@ TEST(RunConfig, BadValuesNameTheKey) {
   EXPECT_TRUE(contains(msg, "batch_size"));
   msg = set_error("areq", {"utd=three"});
   EXPECT_TRUE(contains(msg, "utd"));
+  msg = set_error("areq", {"final_test_nepisode=-3"});
+  EXPECT_TRUE(contains(msg, "final_test_nepisode"));
+  EXPECT_TRUE(contains(msg, "-3"));
   msg = set_error("areq", {"blas_threads=-1"});
   EXPECT_TRUE(contains(msg, "blas_threads"));
   msg = set_error("areq", {"env.n_agents=0"});
@@ -301,6 +305,7 @@ void expect_same(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.epsilon_anneal_time, b.epsilon_anneal_time);
   EXPECT_EQ(a.test_interval, b.test_interval);
   EXPECT_EQ(a.test_nepisode, b.test_nepisode);
+  EXPECT_EQ(a.final_test_nepisode, b.final_test_nepisode);
   EXPECT_EQ(a.log_interval, b.log_interval);
   EXPECT_EQ(a.save_interval, b.save_interval);
   EXPECT_EQ(a.save_buffer, b.save_buffer);
@@ -372,6 +377,42 @@ TEST(RunConfig, PresetNameIsNotShadowedByAFileInTheWorkingDirectory) {
   EXPECT_EQ(error, "");
   EXPECT_EQ(c.name, "areq");
   EXPECT_EQ(c.ensemble_size, 4);
+}
+
+// config.yaml shows the values people typed, not their 17-digit expansions.
+TEST(RunConfig, ResolvedYamlWritesDoublesReadably) {
+  const std::string text = run_config_to_yaml(load("areq_tdl", "small"));
+  EXPECT_TRUE(contains(text, "gamma: 0.99\n"));
+  EXPECT_TRUE(contains(text, "lr: 0.0005\n"));
+  EXPECT_TRUE(contains(text, "td_lambda: 0.6\n"));
+  EXPECT_TRUE(contains(text, "optim_eps: 1.0e-05\n"));
+  EXPECT_TRUE(contains(text, "epsilon_finish: 0.05\n"));
+}
+
+// A run folder from before a key existed (here td_lambda and double_q, added in later sessions)
+// loads with default.yaml's values for the missing keys, and the caller learns which they were.
+TEST(RunConfig, ResolvedConfigFromAnOlderBuildTakesMissingKeysFromDefaults) {
+  const RunConfig c = load("areq", "small", {"lr=0.001", "seed=7"});
+  std::string text = run_config_to_yaml(c);
+  for (const std::string key : {"td_lambda: ", "double_q: "}) {
+    const size_t at = text.find("\n" + key);
+    ASSERT_NE(at, std::string::npos) << key;
+    text.erase(at + 1, text.find('\n', at + 1) - at);
+  }
+  ASSERT_FALSE(contains(text, "td_lambda"));
+  const std::string path = write_yaml(text);
+  std::vector<std::string> defaulted;
+  const RunConfig back = load_resolved_config(path, &defaulted);
+  EXPECT_EQ(defaulted, (std::vector<std::string>{"double_q", "td_lambda"}));
+  EXPECT_EQ(back.td_lambda, 0.0);  // default.yaml: td_lambda: 0.0
+  EXPECT_FALSE(back.double_q);     // default.yaml: double_q: false
+  EXPECT_EQ(back.lr, 0.001);       // the file's own values stay
+  EXPECT_EQ(back.seed, 7u);
+  EXPECT_EQ(back.ensemble_size, 4);
+  // A complete file reports nothing.
+  std::vector<std::string> none;
+  load_resolved_config(write_yaml(run_config_to_yaml(c)), &none);
+  EXPECT_TRUE(none.empty());
 }
 
 TEST(RunConfig, ResolvedConfigRejectsUnknownKeys) {

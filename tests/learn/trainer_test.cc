@@ -38,8 +38,8 @@ RunConfig tiny_config(const std::string& preset, const std::vector<std::string>&
   ConfigRequest r;
   r.preset = preset;
   r.scenario = "small";
-  r.overrides = {"batch_size=4", "buffer_size=16", "test_nepisode=2", "torch_threads=1",
-                 "env_threads=1"};
+  r.overrides = {"batch_size=4",          "buffer_size=16",  "test_nepisode=2",
+                 "final_test_nepisode=0", "torch_threads=1", "env_threads=1"};
   r.overrides.insert(r.overrides.end(), extra.begin(), extra.end());
   return load_run_config(r);
 }
@@ -131,11 +131,49 @@ TEST_P(PresetSmoke, LoadsAndTrainsAFewHundredSteps) {
     EXPECT_TRUE(fs::exists(ckpt / f)) << f;
   EXPECT_EQ(latest_checkpoint(dir.string()), ckpt.string());
   EXPECT_TRUE(fs::exists(dir / "replays" / ("test_" + std::to_string(int64_t(t_end)) + ".jsonl")));
+  EXPECT_FALSE(fs::exists(dir / "final_eval.json"));  // final_test_nepisode=0
   // curves.png redrawn after the evaluations (plot_curves defaults to true): a PNG file.
   std::ifstream png(dir / "curves.png", std::ios::binary);
   char magic[4] = {};
   png.read(magic, 4);
   EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  fs::remove_all(dir);
+}
+
+// final_eval.json is the final checkpoint's policy on the first final_test_nepisode test episodes:
+// a learner loaded from that checkpoint and evaluated on as many episodes gives the same numbers,
+// and those episodes begin with the test_nepisode ones that metrics.csv and replays/ hold.
+TEST(FinalEvaluation, IsTheFinalPolicyOnTheFirstTestEpisodes) {
+  const fs::path dir = test_dir();
+  const RunConfig config =
+      tiny_config("areq", {"t_max=300", "batch_size_run=4", "test_interval=150", "log_interval=150",
+                           "save_interval=0", "final_test_nepisode=24", "plot_curves=false"});
+  Trainer trainer(config, dir.string(), /*resume=*/false, TrainerOptions{false});
+  const RoundSummary last = trainer.run();
+  const nlohmann::json j = read_json(dir / "final_eval.json");
+  const std::string ckpt = latest_checkpoint(dir.string());
+  EXPECT_EQ(j.at("checkpoint").get<std::string>(), fs::path(ckpt).filename().string());
+  EXPECT_EQ(j.at("t_env").get<int64_t>(), std::stoll(fs::path(ckpt).filename().string()));
+  EXPECT_EQ(j.at("episodes").get<int>(), 24);
+
+  QLearner learner(config, make_spec(config.env), torch::kCPU, 0);
+  learner.load(ckpt);
+  std::vector<EpisodeRecord> records;
+  const RoundSummary again = evaluate(learner, config, 24, &records);
+  EXPECT_EQ(j.at("test_success_rate").get<double>(), again.success_rate);
+  EXPECT_EQ(j.at("test_goals_found_mean").get<double>(), again.goals_found_mean);
+  EXPECT_EQ(j.at("test_return_mean").get<double>(), again.return_mean);
+  EXPECT_EQ(j.at("test_ep_length_mean").get<double>(), again.ep_length_mean);
+  EXPECT_EQ(j.at("test_collisions_mean").get<double>(), again.collisions_mean);
+  ASSERT_EQ(records.size(), 24u);
+  // The first 2 (test_nepisode) are the replayed episodes, with the same outcome as the last row.
+  std::ifstream replay(dir / "replays" / ("test_" + fs::path(ckpt).filename().string() + ".jsonl"));
+  std::string line;
+  for (int e = 0; e < 2; ++e) {
+    ASSERT_TRUE(std::getline(replay, line));
+    EXPECT_EQ(nlohmann::json::parse(line).at("seed").get<uint64_t>(), records[e].seed) << e;
+  }
+  EXPECT_EQ(evaluate(learner, config, 2, nullptr).success_rate, last.success_rate);
   fs::remove_all(dir);
 }
 

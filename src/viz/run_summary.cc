@@ -3,6 +3,8 @@
 
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
@@ -15,7 +17,26 @@ namespace {
 
 struct RunFinal {
   double t_env = 0, success = 0, goals = 0, first_reach = -1, wall = -1;
+  int eval_episodes = 0;  // final_eval.json (0: none)
+  double eval_success = 0, eval_goals = 0;
 };
+
+void read_final_eval(const std::string& dir, RunFinal& f) {
+  const std::filesystem::path path = std::filesystem::path(dir) / "final_eval.json";
+  if (!std::filesystem::exists(path)) return;
+  try {
+    std::ifstream in(path);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    f.eval_episodes = j.at("episodes").get<int>();
+    f.eval_success = j.at("test_success_rate").get<double>();
+    f.eval_goals = j.at("test_goals_found_mean").get<double>();
+  } catch (const nlohmann::json::exception& e) {
+    throw std::invalid_argument(path.string() +
+                                ": not a final evaluation (expected episodes, test_success_rate, "
+                                "test_goals_found_mean): " +
+                                e.what());
+  }
+}
 
 RunFinal final_values(const RunMetrics& run, double threshold) {
   if (run.rows.empty()) throw std::invalid_argument("run '" + run.dir + "' has no evaluations");
@@ -33,6 +54,7 @@ RunFinal final_values(const RunMetrics& run, double threshold) {
     }
   for (size_t c = 0; c < run.columns.size(); ++c)
     if (run.columns[c] == "wall_time_s" && !std::isnan(last[c])) f.wall = last[c];
+  read_final_eval(run.dir, f);
   return f;
 }
 
@@ -58,11 +80,21 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
     PresetSummary p;
     p.preset = order[k];
     p.runs = static_cast<int>(finals[k].size());
-    std::vector<double> success, goals, reach, t_env, wall;
+    std::vector<double> success, goals, reach, t_env, wall, eval_success, eval_goals;
     for (const RunFinal& f : finals[k]) {
       success.push_back(f.success), goals.push_back(f.goals), t_env.push_back(f.t_env);
       if (f.first_reach >= 0) reach.push_back(f.first_reach);
       if (f.wall >= 0) wall.push_back(f.wall);
+      if (f.eval_episodes > 0) {
+        eval_success.push_back(f.eval_success), eval_goals.push_back(f.eval_goals);
+        if (p.final_eval_episodes == 0) p.final_eval_episodes = f.eval_episodes;
+        if (p.final_eval_episodes != f.eval_episodes) p.final_eval_episodes = -1;
+      }
+    }
+    p.final_eval_runs = static_cast<int>(eval_success.size());
+    if (!eval_success.empty()) {
+      mean_and_std(eval_success, p.final_eval_success_mean, p.final_eval_success_std);
+      mean_and_std(eval_goals, p.final_eval_goals_mean, p.final_eval_goals_std);
     }
     double unused = 0;
     mean_and_std(success, p.success_mean, p.success_std);
@@ -76,12 +108,26 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
   return out;
 }
 
+// "0.752 ± 0.025 (512 episodes)", with "k of n runs" when not every run has a final_eval.json.
+static std::string final_eval_cell(const PresetSummary& p) {
+  if (p.final_eval_runs == 0) return "—";
+  std::string cell =
+      fixed(p.final_eval_success_mean, 3) + " ± " + fixed(p.final_eval_success_std, 3);
+  std::string notes = p.final_eval_episodes > 0
+                          ? std::to_string(p.final_eval_episodes) + " episodes"
+                          : std::string("episode counts differ");
+  if (p.final_eval_runs < p.runs)
+    notes += ", " + std::to_string(p.final_eval_runs) + " of " + std::to_string(p.runs) + " runs";
+  return cell + " (" + notes + ")";
+}
+
 std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold) {
   std::ostringstream s;
   const std::string th = fixed(threshold, 2);
   s << "| preset | runs | final t_env | test success (final) | goals found (final) | "
-    << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time (mean) |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time (mean) | "
+    << "test success, final_eval.json |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const PresetSummary& p : rows) {
     s << "| " << p.preset << " | " << p.runs << " | " << fixed(p.final_t_env_mean, 0) << " | "
       << fixed(p.success_mean, 3) << " ± " << fixed(p.success_std, 3) << " | "
@@ -89,7 +135,7 @@ std::string summary_markdown(const std::vector<PresetSummary>& rows, double thre
       << p.runs << " | " << (p.reached > 0 ? fixed(p.first_reach_mean, 0) : std::string("—"))
       << " | "
       << (p.wall_time_mean_s >= 0 ? fixed(p.wall_time_mean_s / 60.0, 1) + " min" : std::string("—"))
-      << " |\n";
+      << " | " << final_eval_cell(p) << " |\n";
   }
   return s.str();
 }
@@ -107,7 +153,17 @@ std::string summary_json_lines(const std::vector<PresetSummary>& rows, double th
                         {"threshold", threshold},
                         {"runs_reaching_threshold", p.reached},
                         {"wall_time_s_mean", nullptr},
-                        {"t_env_first_reach_mean", nullptr}};
+                        {"t_env_first_reach_mean", nullptr},
+                        {"final_eval_runs", p.final_eval_runs},
+                        {"final_eval_episodes", p.final_eval_episodes},
+                        {"final_eval_success_rate_mean", nullptr},
+                        {"final_eval_success_rate_std", nullptr},
+                        {"final_eval_goals_found_mean", nullptr}};
+    if (p.final_eval_runs > 0) {
+      j["final_eval_success_rate_mean"] = p.final_eval_success_mean;
+      j["final_eval_success_rate_std"] = p.final_eval_success_std;
+      j["final_eval_goals_found_mean"] = p.final_eval_goals_mean;
+    }
     if (p.reached > 0) j["t_env_first_reach_mean"] = p.first_reach_mean;
     if (p.wall_time_mean_s >= 0) j["wall_time_s_mean"] = p.wall_time_mean_s;
     s << j.dump() << "\n";

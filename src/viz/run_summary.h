@@ -1,7 +1,8 @@
 // `areq summary` (issue 4 "figure-3 reproduction", docs/results.md): one row per preset over its
 // runs (seeds) — the final evaluation's test success rate and goals found (mean ± std across
 // runs), the env steps at which each run first reached a success threshold (0.9 by default), and
-// the wall time — as a Markdown table or JSON lines.
+// the wall time, and the success rate of final_eval.json (many test episodes) where runs have it —
+// as a Markdown table or JSON lines.
 #pragma once
 
 #include <string>
@@ -20,10 +21,17 @@ struct PresetSummary {
   int reached = 0;               // runs whose test success ever reached the threshold
   double first_reach_mean = -1;  // mean env steps to the first such evaluation (-1: none)
   double wall_time_mean_s = -1;  // last row's wall_time_s (-1: column missing)
+  // From RUN/final_eval.json (the final policy on final_test_nepisode test episodes), over the
+  // runs that have one.
+  int final_eval_runs = 0;
+  int final_eval_episodes = 0;  // the runs' episode count; -1 when they differ
+  double final_eval_success_mean = 0, final_eval_success_std = 0;
+  double final_eval_goals_mean = 0, final_eval_goals_std = 0;
 };
 
 // Groups `runs` by preset (in order of first appearance). Throws std::invalid_argument naming the
-// run when it has no rows or lacks test_success_rate / test_goals_found_mean.
+// run when it has no rows or lacks test_success_rate / test_goals_found_mean, and naming the file
+// when a final_eval.json is not the JSON the trainer writes.
 std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, double threshold);
 
 std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold);

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+#include <fstream>
 #include <stdexcept>
 #include <string>
 
@@ -39,6 +41,13 @@ TEST(RunSummary, MeansStdsAndFirstReachPerPreset) {
   EXPECT_DOUBLE_EQ(s[1].success_std, 0.0);
   EXPECT_EQ(s[1].reached, 0);
   EXPECT_DOUBLE_EQ(s[1].first_reach_mean, -1.0);
+  // final_eval.json: only areq seed 1 has one (512 episodes, success 0.6875, goals 4.5).
+  EXPECT_EQ(s[0].final_eval_runs, 1);
+  EXPECT_EQ(s[0].final_eval_episodes, 512);
+  EXPECT_DOUBLE_EQ(s[0].final_eval_success_mean, 0.6875);
+  EXPECT_DOUBLE_EQ(s[0].final_eval_success_std, 0.0);
+  EXPECT_DOUBLE_EQ(s[0].final_eval_goals_mean, 4.5);
+  EXPECT_EQ(s[1].final_eval_runs, 0);
 
   // A higher threshold: only seed 1 of areq gets there (0.75 at 20050).
   const std::vector<PresetSummary> high = summarize_runs(three_runs(), 0.7);
@@ -49,15 +58,36 @@ TEST(RunSummary, MeansStdsAndFirstReachPerPreset) {
 TEST(RunSummary, MarkdownAndJsonRows) {
   const std::vector<PresetSummary> s = summarize_runs(three_runs(), 0.5);
   const std::string md = summary_markdown(s, 0.5);
-  EXPECT_NE(md.find("| areq | 2 | 20025 | 0.625 ± 0.125 | 4.50 ± 0.50 | 2/2 | 15050 | 0.8 min |"),
+  EXPECT_NE(md.find("| areq | 2 | 20025 | 0.625 ± 0.125 | 4.50 ± 0.50 | 2/2 | 15050 | 0.8 min | "
+                    "0.688 ± 0.000 (512 episodes, 1 of 2 runs) |"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("| qmix_rnn | 1 | 10050 | 0.125 ± 0.000 | 1.00 ± 0.00 | 0/1 | — | 0.4 min |"),
-            std::string::npos)
+  EXPECT_NE(
+      md.find("| qmix_rnn | 1 | 10050 | 0.125 ± 0.000 | 1.00 ± 0.00 | 0/1 | — | 0.4 min | — |"),
+      std::string::npos)
       << md;
   const std::string json = summary_json_lines(s, 0.5);
   EXPECT_NE(json.find("\"t_env_first_reach_mean\":null"), std::string::npos) << json;
   EXPECT_NE(json.find("\"test_success_rate_mean\":0.625"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"final_eval_success_rate_mean\":0.6875"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"final_eval_success_rate_mean\":null"), std::string::npos) << json;
+}
+
+TEST(RunSummary, MalformedFinalEvalNamesTheFile) {
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "areq_summary_bad_final_eval";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy(kRuns + "areq__seed0__20261213-100000/metrics.csv", dir / "metrics.csv");
+  std::ofstream(dir / "final_eval.json") << "{\"episodes\": 512}\n";
+  try {
+    summarize_runs({read_run(dir.string())}, 0.9);
+    FAIL() << "no error";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("final_eval.json"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("test_success_rate"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RunSummary, RunWithoutEvaluationsIsAnError) {

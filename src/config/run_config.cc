@@ -273,7 +273,7 @@ RunConfig load_resolved_config(const std::string& path,
       merged[key] = item.second;
   }
   // A run folder written before a key existed: that key takes default.yaml's value, which by
-  // rule (docs/configuration.md) is the behaviour of the builds before the key was added.
+  // rule (docs/training.md) trains as the builds before the key did.
   std::vector<Field const*> missing;
   for (const Field& f : fields())
     if (!merged[f.key]) missing.push_back(&f);

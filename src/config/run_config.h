@@ -60,8 +60,8 @@ struct RunConfig {
   // Evaluation, logging, checkpoints.
   int64_t test_interval = 0;
   int test_nepisode = 0;
-  int final_test_nepisode =
-      0;  // greedy episodes of the final evaluation (final_eval.json; 0: none)
+  // Greedy episodes of the evaluation after training (final_eval.json; 0: none).
+  int final_test_nepisode = 0;
   int64_t log_interval = 0;
   int64_t save_interval = 0;
   bool save_buffer = false;

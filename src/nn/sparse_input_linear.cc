@@ -15,14 +15,14 @@ namespace {
 using torch::autograd::AutogradContext;
 using torch::autograd::variable_list;
 
-// out[r] = bias + sum over the non-zeros (col[p], val[p]), p in [start[r], start[r+1]), of
-// val[p] * wt[col[p]] for rows [r0, r1); wt is W^T [in, O].
 // y[0:n] += a * x[0:n]. Inlined into the clones below, so each is vectorised for its ISA; GCC
 // honours __restrict on parameters (not on local pointers), which lets it skip the overlap test.
 inline void axpy(int64_t n, float a, const float* __restrict x, float* __restrict y) {
   for (int64_t k = 0; k < n; ++k) y[k] += a * x[k];
 }
 
+// out[r] = bias + sum over the non-zeros (col[p], val[p]), p in [start[r], start[r+1]), of
+// val[p] * wt[col[p]] for rows [r0, r1); wt is W^T [in, O].
 AREQ_SIMD_CLONES
 void rows_times_weight(int64_t r0, int64_t r1, int64_t O, const int64_t* start, const int32_t* col,
                        const float* val, const float* wt, const float* bias, float* out) {

@@ -16,8 +16,11 @@
 
 namespace areq {
 
-// Above this fraction of non-zero entries the dense GEMM is faster on this machine.
-constexpr double kMaxSparseDensity = 0.35;
+// Above this fraction of non-zero entries x goes to the dense GEMM. The sparse loops' time grows
+// with the non-zeros: with the update's shapes (1,600 rows, 1,492 -> 192) they took 5.9 ms at
+// 18% non-zeros where the GEMM took 9.5 ms (one thread, this machine), so they stop paying near
+// 30%; 0.25 leaves a margin.
+constexpr double kMaxSparseDensity = 0.25;
 
 // The non-zeros of each row of a matrix [rows, cols]: row r's are entries start[r] to
 // start[r + 1] of col (int32) and val (float32). Compress once, use for several layers or row

@@ -93,9 +93,9 @@ TEST(SparseInputLinear, FallsBackToAddmm) {
   const torch::Tensor b = torch::randn({8}).requires_grad_(true);
   const torch::Tensor dense = torch::rand({20, 30}) + 0.1;
   EXPECT_FALSE(took_sparse_path(sparse_input_linear(dense, w, b)));
-  // 0.4 > kMaxSparseDensity of the entries are non-zero.
+  // More than kMaxSparseDensity of the entries are non-zero.
   const torch::Tensor denser = state_like(20, 0, 30, 0.6);
-  ASSERT_GT(denser.ne(0).sum().item<int64_t>(), 0.35 * 600);
+  ASSERT_GT(denser.ne(0).sum().item<int64_t>(), kMaxSparseDensity * 600);
   EXPECT_FALSE(took_sparse_path(sparse_input_linear(denser, w, b)));
 
   torch::Tensor x = state_like(20, 0, 30, 0.1).requires_grad_(true);

@@ -94,7 +94,6 @@ if(NOT AREQ_ENV_ONLY)
   add_library(areq_nn STATIC
     src/nn/ensemble_head.cc
     src/nn/table_attention.cc
-    src/nn/sparse_input_linear.cc
     src/nn/embedders.cc
     src/nn/agent_net.cc
     src/nn/mixers.cc)

@@ -145,9 +145,8 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const torch::Tensor selected = select_state(state, spec_, config_.state_parts);
   const int64_t S = selected.defined() ? selected.size(-1) : 0;
   // One copy into [(T+1) * B, S] rows (step-major); the online mixer reads rows [0, T*B), the
-  // target mixer rows [B, (T+1)*B), both as views, and both from one compression of the rows.
+  // target mixer rows [B, (T+1)*B), both as views.
   const torch::Tensor state_rows = S > 0 ? selected.reshape({(T + 1) * B, S}) : torch::Tensor();
-  const CompressedRows compressed = S > 0 ? compress_rows(state_rows) : CompressedRows{};
   const torch::Tensor actions = b.actions.transpose(0, 1);  // [T, B, n]
   const torch::Tensor reward = b.reward.t();                // [T, B]
   const torch::Tensor terminated = b.terminated.t();
@@ -173,10 +172,7 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
                          : ensemble_target_max(qt, subsets);  // [T, B, n]
     MixerInput next;
     next.q = q_next.reshape({1, T * B, n});
-    if (S > 0) {
-      next.state = state_rows.narrow(0, B, T * B);
-      if (compressed.defined()) next.state_rows = compressed.narrow_rows(B, T * B);
-    }
+    if (S > 0) next.state = state_rows.narrow(0, B, T * B);
     const torch::Tensor next_tot = target_mixer_->forward(next).view({T, B});
     targets =
         td_lambda_targets(reward, terminated, mask, next_tot, config_.gamma, config_.td_lambda);
@@ -184,10 +180,7 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
 
   MixerInput now;
   now.q = q_taken.reshape({N, T * B, n});
-  if (S > 0) {
-    now.state = state_rows.narrow(0, 0, T * B);
-    if (compressed.defined()) now.state_rows = compressed.narrow_rows(0, T * B);
-  }
+  if (S > 0) now.state = state_rows.narrow(0, 0, T * B);
   if (config_.mixer == "qplex") {
     now.q_max = std::get<0>(q_now.detach().max(-1)).reshape({N, T * B, n});
     now.actions = torch::one_hot(actions, A).to(torch::kFloat32).reshape({T * B, n * A});

@@ -1,8 +1,6 @@
 // Batched ensemble of FC+GRU+FC Q heads (paper fig. 2c; DESIGN §3).
 #include "nn/ensemble_head.h"
 
-#include "nn/simd.h"
-
 #include <cmath>
 #include <limits>
 
@@ -42,7 +40,6 @@ bool fused_cpu(const torch::Tensor& x) {
 // The element-wise parts of one forward step for one member's R rows; x and g are the input
 // and hidden projections [R, 3H] (gates r, z, n) without their biases bx and bh [3H].
 // `__restrict` lets the compiler vectorise. Pre-activations of r and z.
-AREQ_SIMD_CLONES
 void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
                   const float* __restrict g, const float* __restrict bh, float* __restrict r,
                   float* __restrict z) {
@@ -54,7 +51,6 @@ void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* 
 }
 
 // Pre-activation of n (x_n + b_n + r * (g_n + bh_n)); g_n + bh_n is kept for the backward.
-AREQ_SIMD_CLONES
 void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
                 const float* __restrict g, const float* __restrict bh, const float* __restrict r,
                 float* __restrict n, float* __restrict ghn) {
@@ -68,7 +64,6 @@ void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __
 
 // h = n + z (h_prev - n), written to the sequence and to the next step's state; h_prev is kept
 // for the backward.
-AREQ_SIMD_CLONES
 void gru_update(int64_t size, const float* __restrict h, const float* __restrict z,
                 const float* __restrict n, float* __restrict h_prev, float* __restrict out,
                 float* __restrict h_next) {
@@ -144,13 +139,11 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
 // The bias gradients are summed on the way: sum_x += the rows of gx, sum_h += the rows of gh
 // (both [3H]). `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
 template <bool kUpstream>
-AREQ_SIMD_CLONES void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh,
-                                        const float* __restrict up, const float* __restrict r,
-                                        const float* __restrict z, const float* __restrict n,
-                                        const float* __restrict ghn, const float* __restrict hp,
-                                        float* __restrict direct, float* __restrict gx,
-                                        float* __restrict gh, float* __restrict sum_x,
-                                        float* __restrict sum_h) {
+void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const float* __restrict up,
+                       const float* __restrict r, const float* __restrict z,
+                       const float* __restrict n, const float* __restrict ghn,
+                       const float* __restrict hp, float* __restrict direct, float* __restrict gx,
+                       float* __restrict gh, float* __restrict sum_x, float* __restrict sum_h) {
   for (int64_t row = 0; row < R; ++row) {
     float* __restrict gxr = gx + row * 3 * H;
     float* __restrict ghr = gh + row * 3 * H;

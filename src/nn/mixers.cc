@@ -22,9 +22,7 @@ QmixMixerImpl::QmixMixerImpl(const MixerOptions& o) : options_(o) {
 torch::Tensor QmixMixerImpl::forward(const MixerInput& in) {
   const int64_t He = options_.hypernet_embed, E = options_.embed_dim, n = options_.n_agents;
   const int64_t rows = in.state.size(0);
-  const auto parts =
-      sparse_input_linear(in.state, state_in_->weight, state_in_->bias, &in.state_rows)
-          .split_with_sizes({He, He, E, E}, 1);
+  const auto parts = state_in_->forward(in.state).split_with_sizes({He, He, E, E}, 1);
   const torch::Tensor w1 = torch::abs(w1_->forward(torch::relu(parts[0]))).view({rows, n, E});
   const torch::Tensor wf = torch::abs(w_final_->forward(torch::relu(parts[1]))).view({rows, E, 1});
   const torch::Tensor b1 = parts[2].unsqueeze(1);                  // [rows, 1, E]
@@ -60,9 +58,7 @@ torch::Tensor QplexMixerImpl::advantage_weights(const torch::Tensor& state,
 
 torch::Tensor QplexMixerImpl::forward(const MixerInput& in) {
   const int64_t He = options_.hypernet_embed;
-  const auto parts =
-      sparse_input_linear(in.state, state_in_->weight, state_in_->bias, &in.state_rows)
-          .split_with_sizes({He, He}, 1);
+  const auto parts = state_in_->forward(in.state).split_with_sizes({He, He}, 1);
   const torch::Tensor w = torch::abs(w_out_->forward(torch::relu(parts[0]))) + 1e-10;  // [rows, n]
   const torch::Tensor v = v_out_->forward(torch::relu(parts[1]));                      // [rows, n]
   const torch::Tensor q = w * in.q + v;  // [K, rows, n]

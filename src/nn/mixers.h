@@ -3,8 +3,7 @@
 // computes what depends only on the state (the hypernetwork weights) once for all K.
 //  - vdn: Q_tot = sum_i Q_i (VDN, Sunehag et al. 2017).
 //  - qmix: pymarl's monotonic hypernetwork mixer (Rashid et al. 2018): |W1| (n x embed), b1,
-//    ELU, |w_final|, V(s); the four state-input layers are fused into one layer, which runs
-//    over the non-zeros of the state only (nn/sparse_input_linear.h).
+//    ELU, |w_final|, V(s); the four state-input layers are fused into one GEMM.
 //  - qplex: duplex dueling (Wang et al. 2021, QPLEX's dmaq_general): Q_i' = w_i(s) Q_i + v_i(s),
 //    Q_tot = sum_i Q_i' + sum_i (Q_i' - max Q_i')·(lambda_i(s, a) - 1), the advantage term
 //    stop-gradient as in dmaq_general, lambda from `num_kernel` attention kernels.
@@ -17,16 +16,13 @@
 
 #include <torch/torch.h>
 
-#include "nn/sparse_input_linear.h"
-
 namespace areq {
 
 struct MixerInput {
-  torch::Tensor q;            // [K, rows, n]: the chosen (or bootstrapped) per-agent values
-  torch::Tensor state;        // [rows, state_dim]
-  torch::Tensor q_max;        // [K, rows, n]: per-agent maxima (qplex; undefined: the V part only)
-  torch::Tensor actions;      // [rows, n * n_actions] one-hot joint action (qplex, with q_max)
-  CompressedRows state_rows;  // optional: compress_rows(state), computed once by the caller
+  torch::Tensor q;        // [K, rows, n]: the chosen (or bootstrapped) per-agent values
+  torch::Tensor state;    // [rows, state_dim]
+  torch::Tensor q_max;    // [K, rows, n]: per-agent maxima (qplex; undefined: the V part only)
+  torch::Tensor actions;  // [rows, n * n_actions] one-hot joint action (qplex, with q_max)
 };
 
 struct MixerOptions {

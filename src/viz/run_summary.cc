@@ -64,6 +64,19 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
+// "0.752 ± 0.025 (512 episodes)", with "k of n runs" when not every run has a final_eval.json.
+std::string final_eval_cell(const PresetSummary& p) {
+  if (p.final_eval_runs == 0) return "—";
+  std::string cell =
+      fixed(p.final_eval_success_mean, 3) + " ± " + fixed(p.final_eval_success_std, 3);
+  std::string notes = p.final_eval_episodes > 0
+                          ? std::to_string(p.final_eval_episodes) + " episodes"
+                          : std::string("episode counts differ");
+  if (p.final_eval_runs < p.runs)
+    notes += ", " + std::to_string(p.final_eval_runs) + " of " + std::to_string(p.runs) + " runs";
+  return cell + " (" + notes + ")";
+}
+
 }  // namespace
 
 std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, double threshold) {
@@ -91,11 +104,6 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
         if (p.final_eval_episodes != f.eval_episodes) p.final_eval_episodes = -1;
       }
     }
-    p.final_eval_runs = static_cast<int>(eval_success.size());
-    if (!eval_success.empty()) {
-      mean_and_std(eval_success, p.final_eval_success_mean, p.final_eval_success_std);
-      mean_and_std(eval_goals, p.final_eval_goals_mean, p.final_eval_goals_std);
-    }
     double unused = 0;
     mean_and_std(success, p.success_mean, p.success_std);
     mean_and_std(goals, p.goals_mean, p.goals_std);
@@ -103,22 +111,14 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
     p.reached = static_cast<int>(reach.size());
     if (!reach.empty()) mean_and_std(reach, p.first_reach_mean, unused);
     if (wall.size() == finals[k].size()) mean_and_std(wall, p.wall_time_mean_s, unused);
+    p.final_eval_runs = static_cast<int>(eval_success.size());
+    if (!eval_success.empty()) {
+      mean_and_std(eval_success, p.final_eval_success_mean, p.final_eval_success_std);
+      mean_and_std(eval_goals, p.final_eval_goals_mean, unused);
+    }
     out.push_back(p);
   }
   return out;
-}
-
-// "0.752 ± 0.025 (512 episodes)", with "k of n runs" when not every run has a final_eval.json.
-static std::string final_eval_cell(const PresetSummary& p) {
-  if (p.final_eval_runs == 0) return "—";
-  std::string cell =
-      fixed(p.final_eval_success_mean, 3) + " ± " + fixed(p.final_eval_success_std, 3);
-  std::string notes = p.final_eval_episodes > 0
-                          ? std::to_string(p.final_eval_episodes) + " episodes"
-                          : std::string("episode counts differ");
-  if (p.final_eval_runs < p.runs)
-    notes += ", " + std::to_string(p.final_eval_runs) + " of " + std::to_string(p.runs) + " runs";
-  return cell + " (" + notes + ")";
 }
 
 std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold) {

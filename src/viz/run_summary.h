@@ -26,7 +26,7 @@ struct PresetSummary {
   int final_eval_runs = 0;
   int final_eval_episodes = 0;  // the runs' episode count; -1 when they differ
   double final_eval_success_mean = 0, final_eval_success_std = 0;
-  double final_eval_goals_mean = 0, final_eval_goals_std = 0;
+  double final_eval_goals_mean = 0;
 };
 
 // Groups `runs` by preset (in order of first appearance). Throws std::invalid_argument naming the

@@ -53,11 +53,23 @@ std::string as_string(const YAML::Node& v, const std::string& source, const std:
 }  // namespace
 
 const std::vector<std::string>& scenario_keys() {
-  static const std::vector<std::string> keys = {
-      "name",        "n_agents",        "n_goals",          "size",
-      "density",     "wall_components", "go_straight",      "map_file",
-      "fov",         "max_local_goals", "goal_dist_unit",   "episode_limit",
-      "reward_step", "reward_goal",     "reward_collision", "max_map_attempts"};
+  static const std::vector<std::string> keys = {"name",
+                                                "n_agents",
+                                                "n_goals",
+                                                "size",
+                                                "density",
+                                                "wall_components",
+                                                "go_straight",
+                                                "map_file",
+                                                "fov",
+                                                "max_local_goals",
+                                                "goal_dist_unit",
+                                                "goal_dist_metric",
+                                                "episode_limit",
+                                                "reward_step",
+                                                "reward_goal",
+                                                "reward_collision",
+                                                "max_map_attempts"};
   return keys;
 }
 
@@ -86,6 +98,8 @@ void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Nod
     c.max_local_goals = as_int(v, src, key);
   else if (key == "goal_dist_unit")
     c.goal_dist_unit = as_string(v, src, key);
+  else if (key == "goal_dist_metric")
+    c.goal_dist_metric = as_string(v, src, key);
   else if (key == "episode_limit")
     c.episode_limit = as_int(v, src, key);
   else if (key == "reward_step")
@@ -203,6 +217,7 @@ std::string scenario_to_yaml(const ScenarioConfig& c) {
   e << YAML::Key << "fov" << YAML::Value << c.fov;
   e << YAML::Key << "max_local_goals" << YAML::Value << c.max_local_goals;
   e << YAML::Key << "goal_dist_unit" << YAML::Value << c.goal_dist_unit;
+  e << YAML::Key << "goal_dist_metric" << YAML::Value << c.goal_dist_metric;
   e << YAML::Key << "episode_limit" << YAML::Value << c.episode_limit;
   e << YAML::Key << "reward_step" << YAML::Value << shortest_double_text(c.reward_step);
   e << YAML::Key << "reward_goal" << YAML::Value << shortest_double_text(c.reward_goal);

@@ -46,6 +46,7 @@ ObsOut ObsBuffers::view() {
 GapEnv::GapEnv(const ScenarioConfig& config) : config_(config), spec_(make_spec(config)) {
   validate_scenario(config_, "scenario '" + config_.name + "'");
   goal_dist_in_view_radii_ = config_.goal_dist_unit == "view_radius";
+  goal_dist_geodesic_ = config_.goal_dist_metric == "geodesic";
   if (!config_.map_file.empty()) fixed_map_ = load_map_file(config_.map_file);
   last_collected_.reserve(static_cast<size_t>(spec_.n_goals));
   last_collisions_.reserve(static_cast<size_t>(spec_.n_agents));
@@ -297,17 +298,28 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
     }
   }
 
-  // One pass over the uncollected goals: FOV candidates and the nearest goal per sector.
+  // One pass over the uncollected goals: FOV candidates and the nearest goal per sector, by
+  // squared Euclidean distance or (goal_dist_metric: geodesic) by maze path length.
   goal_scratch_.clear();
+  if (goal_dist && goal_dist_geodesic_ && !compute_fields_) {
+    throw std::logic_error(
+        "write_observations: goal_dist_metric = geodesic needs the distance fields, which "
+        "set_compute_distance_fields(false) turned off");
+  }
+  const int32_t* my_paths =
+      goal_dist_geodesic_ && compute_fields_
+          ? geodesic_.data() + static_cast<size_t>(grid_.index(me)) * spec_.n_goals
+          : nullptr;
   float nearest[kNumSectors];
-  int nearest_d2[kNumSectors];
-  for (int s = 0; s < kNumSectors; ++s) nearest_d2[s] = -1;
+  int nearest_key[kNumSectors];  // squared distance or path length; -1: no goal in the sector
+  for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1;
   for (int k = 0; k < spec_.n_goals; ++k) {
     if (collected_[k]) continue;
     const int dr = goals_[k].row - me.row, dc = goals_[k].col - me.col;
     const int d2 = dr * dr + dc * dc;
     const int s = sector_of(dr, dc);
-    if (nearest_d2[s] < 0 || d2 < nearest_d2[s]) nearest_d2[s] = d2;
+    const int key = my_paths ? my_paths[k] : d2;  // kUnreachable (-1) never becomes the nearest
+    if (key >= 0 && (nearest_key[s] < 0 || key < nearest_key[s])) nearest_key[s] = key;
     if (dr >= -R && dr <= R && dc >= -R && dc <= R) goal_scratch_.emplace_back(d2, k);
   }
   if (goal_dist) {
@@ -315,9 +327,10 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
                             ? static_cast<double>(R)
                             : std::sqrt(static_cast<double>(grid_.rows()) * grid_.rows() +
                                         static_cast<double>(grid_.cols()) * grid_.cols());
-    for (int s = 0; s < kNumSectors; ++s)
-      nearest[s] =
-          nearest_d2[s] < 0 ? -1.0f : static_cast<float>(std::sqrt(double(nearest_d2[s])) / unit);
+    for (int s = 0; s < kNumSectors; ++s) {
+      const double d = my_paths ? double(nearest_key[s]) : std::sqrt(double(nearest_key[s]));
+      nearest[s] = nearest_key[s] < 0 ? -1.0f : static_cast<float>(d / unit);
+    }
     std::memcpy(goal_dist, nearest, sizeof(nearest));
   }
   if (local_goals || count) {

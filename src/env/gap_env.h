@@ -104,6 +104,7 @@ class GapEnv {
   ScenarioConfig config_;
   EnvSpec spec_;
   bool goal_dist_in_view_radii_ = false;  // goal_dist_unit == "view_radius"
+  bool goal_dist_geodesic_ = false;       // goal_dist_metric == "geodesic"
   Grid fixed_map_;                        // loaded from map_file, if any
   bool compute_fields_ = true;
 

@@ -36,6 +36,9 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
   if (c.goal_dist_unit != "diagonal" && c.goal_dist_unit != "view_radius")
     throw ConfigError(src + ": goal_dist_unit = '" + c.goal_dist_unit +
                       "' is invalid: expected diagonal or view_radius");
+  if (c.goal_dist_metric != "euclidean" && c.goal_dist_metric != "geodesic")
+    throw ConfigError(src + ": goal_dist_metric = '" + c.goal_dist_metric +
+                      "' is invalid: expected euclidean or geodesic");
   require(c.episode_limit >= 1, src, "episode_limit", c.episode_limit, "an integer >= 1");
   require(std::isfinite(c.reward_step), src, "reward_step", c.reward_step, "a finite number");
   require(std::isfinite(c.reward_goal), src, "reward_goal", c.reward_goal, "a finite number");

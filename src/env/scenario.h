@@ -28,6 +28,10 @@ struct ScenarioConfig {
   // The unit of goal_dist's distances: "diagonal" (the grid's diagonal, DESIGN §2) or
   // "view_radius" (R = fov / 2, the unit of the local goals' coordinates; not in the paper).
   std::string goal_dist_unit = "diagonal";
+  // Which distance goal_dist reports per sector: "euclidean" (paper §4.3, DESIGN §2) or
+  // "geodesic" (the maze path length from the agent, the state's BFS fields; the nearest goal of
+  // a sector by that length; not in the paper: an experiment on what out-of-view goals cost).
+  std::string goal_dist_metric = "euclidean";
   int episode_limit = 50;
   double reward_step = -1.0;
   double reward_goal = 5.0;

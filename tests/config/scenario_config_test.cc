@@ -136,6 +136,8 @@ TEST(ScenarioConfig, ImpossibleValuesNameKeyAndValue) {
   EXPECT_TRUE(contains(override_error({"max_local_goals=0"}), "max_local_goals = 0 is invalid"));
   EXPECT_TRUE(contains(override_error({"goal_dist_unit=cells"}),
                        "goal_dist_unit = 'cells' is invalid: expected diagonal or view_radius"));
+  EXPECT_TRUE(contains(override_error({"goal_dist_metric=path"}),
+                       "goal_dist_metric = 'path' is invalid: expected euclidean or geodesic"));
   // Size 5 gives side 7 with 25 interior cells; 20 agents + 10 goals need 30.
   const std::string crowd = override_error({"size=5", "n_agents=20"});
   EXPECT_TRUE(contains(crowd, "n_agents + n_goals = 30 is invalid"));
@@ -173,7 +175,7 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   ScenarioConfig c =
       load_scenario("large", {"size=[30, 40]", "density=[0.1, 0.3]", "wall_components=[2, 5]",
                               "reward_collision=-2.5", "max_map_attempts=7", "fov=9",
-                              "goal_dist_unit=view_radius"});
+                              "goal_dist_unit=view_radius", "goal_dist_metric=geodesic"});
   c.name = "roundtrip";
   const std::string yaml = scenario_to_yaml(c);
   // Every declared key is written.
@@ -194,6 +196,7 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   EXPECT_EQ(back.fov, 9);
   EXPECT_EQ(back.max_local_goals, c.max_local_goals);
   EXPECT_EQ(back.goal_dist_unit, "view_radius");
+  EXPECT_EQ(back.goal_dist_metric, "geodesic");
   EXPECT_EQ(back.episode_limit, c.episode_limit);
   EXPECT_DOUBLE_EQ(back.reward_step, c.reward_step);
   EXPECT_DOUBLE_EQ(back.reward_goal, c.reward_goal);

@@ -258,6 +258,67 @@ TEST(Observation, GoalDistInViewRadii) {
   }
 }
 
+// goal_dist_metric: geodesic reports each sector's nearest goal by maze path length. A 5x5 map
+// with a wall in column 1 open only at row 0 (unit: the diagonal sqrt 50):
+//   col 01234
+//   0   .....        agent (4,0); g0 (4,2): sector 0, Euclidean 2, path 4 + 2 + 4 = 10
+//   1   .#..g1       g1 (1,4): atan2(3, 4) = 36.9 deg, sector 0, Euclidean 5, path 4 + 4 + 1 = 9
+//   2   .#...        g2 (0,0): sector 2, Euclidean 4 = path 4
+//   3   .#...
+//   4   A#g0.
+// So sector 0 shows g0 at 2 by Euclid and g1 at 9 by path. After a step up to (3,0): g1 is
+// (-2,+4), sector 0, path 8; g0 is (+1,+2), atan2(-1, 2) -> 333 deg, sector 7, path 3 + 2 + 4 = 9;
+// g2 path 3.
+TEST(Observation, GoalDistGeodesicTakesTheNearestByPath) {
+  const auto grid = grid_from_strings({".....", ".#...", ".#...", ".#...", ".#..."}, "t");
+  const std::vector<Cell> goals = {{4, 2}, {1, 4}, {0, 0}};
+  const double unit = std::sqrt(50.0);
+  auto expect_sectors = [&](const float* got, const std::vector<std::pair<int, double>>& want,
+                            const std::string& what) {
+    for (int k = 0; k < 8; ++k) {
+      float expected = -1.0f;
+      for (auto [sector, d] : want)
+        if (sector == k) expected = static_cast<float>(d / unit);
+      EXPECT_FLOAT_EQ(got[k], expected) << what << " sector " << k;
+    }
+  };
+  ScenarioConfig euclid = hand_config(1, 3, 5);
+  GapEnv plain(euclid);
+  plain.reset_to(grid, {{4, 0}}, goals);
+  Filled plain_buf(plain.spec());
+  plain.write_observations(plain_buf.view());
+  expect_sectors(plain_buf.goal_dist.data(), {{0, 2.0}, {2, 4.0}}, "euclidean");
+
+  ScenarioConfig config = hand_config(1, 3, 5);
+  config.goal_dist_metric = "geodesic";
+  GapEnv env(config);
+  env.reset_to(grid, {{4, 0}}, goals);
+  Filled buf(env.spec());
+  env.write_observations(buf.view());
+  expect_sectors(buf.goal_dist.data(), {{0, 9.0}, {2, 4.0}}, "geodesic at (4,0)");
+  // Everything else is the same as with the Euclidean metric.
+  EXPECT_EQ(buf.local_map, plain_buf.local_map);
+  EXPECT_EQ(buf.local_goals, plain_buf.local_goals);
+  EXPECT_EQ(buf.state, plain_buf.state);
+
+  const int32_t up = 1;
+  ASSERT_EQ(env.step(&up).collisions, 0);
+  env.write_observations(buf.view());
+  expect_sectors(buf.goal_dist.data(), {{0, 8.0}, {2, 3.0}, {7, 9.0}}, "geodesic at (3,0)");
+
+  ScenarioConfig bad = hand_config(1, 1, 11);
+  bad.goal_dist_metric = "manhattan";
+  try {
+    GapEnv rejected(bad);
+    FAIL() << "goal_dist_metric 'manhattan' accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find(
+                  "goal_dist_metric = 'manhattan' is invalid: expected euclidean or geodesic"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 // State layout on a walled 5x5 map (geodesic divisor rows + cols = 10), FOV 5 (R = 2),
 // 2 agents, 3 goals:
 //   #####     a0 (1,1), a1 (3,3); g0 (1,3), g1 (3,1), g2 (2,3)

@@ -306,6 +306,28 @@ TEST(Observation, GoalDistGeodesicTakesTheNearestByPath) {
   env.write_observations(buf.view());
   expect_sectors(buf.goal_dist.data(), {{0, 8.0}, {2, 3.0}, {7, 9.0}}, "geodesic at (3,0)");
 
+  // A goal behind a full wall (its own component) is left out, even when it comes after a
+  // reachable goal of the same sector: from (2,0), g0 (2,1) and g1 (2,4) are both in sector 0;
+  // g2 (0,0) is (-2, 0), sector 2, 2 either way; g3 (4,1) is (+2,+1), atan2(-2, 1) -> 296.6
+  // deg, sector 6, Euclidean sqrt 5, path 2 + 1 = 3. (reset_to places goals where it is told;
+  // the generator puts agents and goals in one component.)
+  const auto split = grid_from_strings({"..#..", "..#..", "..#..", "..#..", "..#.."}, "t");
+  const std::vector<Cell> behind = {{2, 1}, {2, 4}, {0, 0}, {4, 1}};
+  GapEnv plain_split(hand_config(1, 4, 5));
+  plain_split.reset_to(split, {{2, 0}}, behind);
+  Filled plain_split_buf(plain_split.spec());
+  plain_split.write_observations(plain_split_buf.view());
+  expect_sectors(plain_split_buf.goal_dist.data(), {{0, 1.0}, {2, 2.0}, {6, std::sqrt(5.0)}},
+                 "euclidean, split map");
+  ScenarioConfig split_config = hand_config(1, 4, 5);
+  split_config.goal_dist_metric = "geodesic";
+  GapEnv geo_split(split_config);
+  geo_split.reset_to(split, {{2, 0}}, behind);
+  Filled geo_split_buf(geo_split.spec());
+  geo_split.write_observations(geo_split_buf.view());
+  expect_sectors(geo_split_buf.goal_dist.data(), {{0, 1.0}, {2, 2.0}, {6, 3.0}},
+                 "geodesic, split map");
+
   ScenarioConfig bad = hand_config(1, 1, 11);
   bad.goal_dist_metric = "manhattan";
   try {

@@ -301,15 +301,14 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
   // One pass over the uncollected goals: FOV candidates and the nearest goal per sector, by
   // squared Euclidean distance or (goal_dist_metric: geodesic) by maze path length.
   goal_scratch_.clear();
-  if (goal_dist && goal_dist_geodesic_ && !compute_fields_) {
-    throw std::logic_error(
-        "write_observations: goal_dist_metric = geodesic needs the distance fields, which "
-        "set_compute_distance_fields(false) turned off");
+  const int32_t* my_paths = nullptr;  // path lengths from this agent's cell to every goal
+  if (goal_dist && goal_dist_geodesic_) {
+    if (!compute_fields_)
+      throw std::logic_error(
+          "write_observations: goal_dist_metric = geodesic needs the distance fields, which "
+          "set_compute_distance_fields(false) turned off");
+    my_paths = geodesic_.data() + static_cast<size_t>(grid_.index(me)) * spec_.n_goals;
   }
-  const int32_t* my_paths =
-      goal_dist_geodesic_ && compute_fields_
-          ? geodesic_.data() + static_cast<size_t>(grid_.index(me)) * spec_.n_goals
-          : nullptr;
   float nearest[kNumSectors];
   int nearest_key[kNumSectors];  // squared distance or path length; -1: no goal in the sector
   for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1;

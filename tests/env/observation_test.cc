@@ -282,11 +282,18 @@ TEST(Observation, GoalDistGeodesicTakesTheNearestByPath) {
       EXPECT_FLOAT_EQ(got[k], expected) << what << " sector " << k;
     }
   };
-  ScenarioConfig euclid = hand_config(1, 3, 5);
-  GapEnv plain(euclid);
-  plain.reset_to(grid, {{4, 0}}, goals);
-  Filled plain_buf(plain.spec());
-  plain.write_observations(plain_buf.view());
+  // One agent at `me`, FOV 5: the observation with goal_dist_metric `metric`.
+  auto observe = [](const std::string& metric, const Grid& map, Cell me,
+                    const std::vector<Cell>& at) {
+    ScenarioConfig c = hand_config(1, static_cast<int>(at.size()), 5);
+    c.goal_dist_metric = metric;
+    GapEnv e(c);
+    e.reset_to(map, {me}, at);
+    Filled out(e.spec());
+    e.write_observations(out.view());
+    return out;
+  };
+  const Filled plain_buf = observe("euclidean", grid, {4, 0}, goals);
   expect_sectors(plain_buf.goal_dist.data(), {{0, 2.0}, {2, 4.0}}, "euclidean");
 
   ScenarioConfig config = hand_config(1, 3, 5);
@@ -313,20 +320,10 @@ TEST(Observation, GoalDistGeodesicTakesTheNearestByPath) {
   // the generator puts agents and goals in one component.)
   const auto split = grid_from_strings({"..#..", "..#..", "..#..", "..#..", "..#.."}, "t");
   const std::vector<Cell> behind = {{2, 1}, {2, 4}, {0, 0}, {4, 1}};
-  GapEnv plain_split(hand_config(1, 4, 5));
-  plain_split.reset_to(split, {{2, 0}}, behind);
-  Filled plain_split_buf(plain_split.spec());
-  plain_split.write_observations(plain_split_buf.view());
-  expect_sectors(plain_split_buf.goal_dist.data(), {{0, 1.0}, {2, 2.0}, {6, std::sqrt(5.0)}},
-                 "euclidean, split map");
-  ScenarioConfig split_config = hand_config(1, 4, 5);
-  split_config.goal_dist_metric = "geodesic";
-  GapEnv geo_split(split_config);
-  geo_split.reset_to(split, {{2, 0}}, behind);
-  Filled geo_split_buf(geo_split.spec());
-  geo_split.write_observations(geo_split_buf.view());
-  expect_sectors(geo_split_buf.goal_dist.data(), {{0, 1.0}, {2, 2.0}, {6, 3.0}},
-                 "geodesic, split map");
+  expect_sectors(observe("euclidean", split, {2, 0}, behind).goal_dist.data(),
+                 {{0, 1.0}, {2, 2.0}, {6, std::sqrt(5.0)}}, "euclidean, split map");
+  expect_sectors(observe("geodesic", split, {2, 0}, behind).goal_dist.data(),
+                 {{0, 1.0}, {2, 2.0}, {6, 3.0}}, "geodesic, split map");
 
   ScenarioConfig bad = hand_config(1, 1, 11);
   bad.goal_dist_metric = "manhattan";

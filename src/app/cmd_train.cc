@@ -59,9 +59,7 @@ int run_train(const TrainOptions& opt) {
   if (!opt.device.empty()) request.overrides.push_back("device=" + opt.device);
   const RunConfig config = load_run_config(request);
   const std::string run_dir = opt.out.empty() ? default_run_dir(config) : opt.out;
-  if (!opt.out.empty() && fs::exists(fs::path(run_dir) / "config.yaml"))
-    throw ConfigError("--out " + run_dir + " already holds a run; use --resume " + run_dir +
-                      " to continue it, or another folder");
+  // The Trainer refuses a folder that already holds a run (it claims config.yaml atomically).
   Trainer trainer(config, run_dir, /*resume=*/false, TrainerOptions{!opt.quiet});
   return train_and_report(trainer);
 }

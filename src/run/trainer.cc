@@ -1,10 +1,14 @@
 // Training loop, evaluation, checkpoints and resume (paper §6; DESIGN §4-5).
 #include "run/trainer.h"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -56,6 +60,24 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
     if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
   }
   fs::rename(tmp, path);
+}
+
+// Claims a new run folder: writes `config.yaml` only if no other run has written one there.
+// link(2) never replaces its target, so of two runs started into the same folder at once exactly
+// one gets it, and the other fails before it writes anything else.
+void claim_run_folder(const fs::path& run_dir, const std::string& config_yaml) {
+  const fs::path path = run_dir / "config.yaml";
+  const fs::path tmp = path.string() + ".claim." + std::to_string(::getpid());
+  write_text_atomically(tmp, config_yaml);
+  const int linked = ::link(tmp.c_str(), path.c_str());
+  const int err = errno;
+  fs::remove(tmp);
+  if (linked == 0) return;
+  if (err == EEXIST)
+    throw ConfigError("run folder " + run_dir.string() +
+                      " already holds a run (config.yaml); use --resume " + run_dir.string() +
+                      " to continue it, or another folder");
+  throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
 }
 }  // namespace
 
@@ -156,8 +178,12 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
       throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
                         " is below the checkpoint's t_env " + std::to_string(t_env_));
   }
-  // A new run's resolved config, or a resumed run's, whose budget --set t_max=N may have changed.
-  write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
+  if (resume) {
+    // The resumed run's config, whose budget --set t_max=N may have changed.
+    write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
+  } else {
+    claim_run_folder(run_dir_, run_config_to_yaml(config_));
+  }
 }
 
 void Trainer::save_checkpoint() {

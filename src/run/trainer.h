@@ -50,8 +50,10 @@ struct TrainerOptions {
 
 class Trainer {
  public:
-  // A new run in `run_dir` (created; config.yaml written), or a resumed one when `resume` (its
-  // config.yaml rewritten: `config` may carry a new t_max, not below the checkpoint's t_env).
+  // A new run in `run_dir` (created; config.yaml written; a ConfigError if the folder already
+  // holds a run's config.yaml, even one written a moment ago by a run started at the same time),
+  // or a resumed one when `resume` (its config.yaml rewritten: `config` may carry a new t_max,
+  // not below the checkpoint's t_env).
   Trainer(const RunConfig& config, std::string run_dir, bool resume, TrainerOptions options = {});
   // Trains to t_max, then plays the final policy's test episodes into replays/ and, when
   // final_test_nepisode > 0, evaluates it on that many test episodes into final_eval.json.

@@ -1,11 +1,12 @@
 // The training loop (run/trainer.h; DESIGN §4-5; STYLE 7): every preset loads and trains for a
 // few hundred env steps on the `small` scenario, writing its run folder; a run resumed from a
 // checkpoint continues every counter and ends exactly where the uninterrupted run ends; the
-// newest checkpoint is found by number.
+// newest checkpoint is found by number; a new run refuses a folder that holds a run.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "config/run_config.h"
@@ -442,6 +444,74 @@ TEST(TrainerResume, ResumeWithoutCheckpointIsAnError) {
   } catch (const std::runtime_error& e) {
     EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
   }
+  fs::remove_all(dir);
+}
+
+// ---- a new run claims its folder ----
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// The folder's files, by name (to see that a refused run leaves nothing behind).
+std::vector<std::string> file_names(const fs::path& dir) {
+  std::vector<std::string> out;
+  for (const auto& e : fs::directory_iterator(dir)) out.push_back(e.path().filename().string());
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// A second new run into a folder that holds a run is a ConfigError naming the folder and
+// --resume, and it leaves the first run's config.yaml as it was.
+TEST(TrainerFolder, ANewRunRefusesAFolderThatHoldsARun) {
+  const fs::path dir = test_dir();
+  const RunConfig first = tiny_config("areq", {"t_max=100", "seed=1"});
+  const RunConfig second = tiny_config("vdn_rnn", {"t_max=100", "seed=2"});
+  Trainer(first, dir.string(), /*resume=*/false, TrainerOptions{false});
+  const std::string yaml = read_text(dir / "config.yaml");
+  ASSERT_EQ(load_resolved_config((dir / "config.yaml").string()).seed, 1);
+  try {
+    Trainer(second, dir.string(), /*resume=*/false, TrainerOptions{false});
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(dir.string() + " already holds a run"), std::string::npos) << what;
+    EXPECT_NE(what.find("--resume"), std::string::npos) << what;
+  }
+  EXPECT_EQ(read_text(dir / "config.yaml"), yaml);
+  EXPECT_EQ(file_names(dir), std::vector<std::string>{"config.yaml"});
+  fs::remove_all(dir);
+}
+
+// Runs started into the same new folder at the same moment: exactly one gets it (the check and
+// the write are one step), whatever the timing.
+TEST(TrainerFolder, OfRunsStartedTogetherIntoOneFolderExactlyOneGetsIt) {
+  const fs::path dir = test_dir();
+  constexpr int kRuns = 4;
+  std::vector<RunConfig> configs;
+  for (int i = 0; i < kRuns; ++i)
+    configs.push_back(tiny_config("vdn_rnn", {"t_max=100", "seed=" + std::to_string(i)}));
+  std::atomic<int> ready{0}, claimed{0}, refused{0};
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kRuns; ++i) {
+    threads.emplace_back([&, i] {
+      ready.fetch_add(1);
+      while (ready.load() < kRuns) std::this_thread::yield();
+      try {
+        Trainer(configs[i], dir.string(), /*resume=*/false, TrainerOptions{false});
+        claimed.fetch_add(1);
+      } catch (const ConfigError&) {
+        refused.fetch_add(1);
+      }
+    });
+  }
+  for (auto& t : threads) t.join();
+  EXPECT_EQ(claimed.load(), 1);
+  EXPECT_EQ(refused.load(), kRuns - 1);
+  EXPECT_EQ(file_names(dir), std::vector<std::string>{"config.yaml"});
   fs::remove_all(dir);
 }
 

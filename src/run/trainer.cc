@@ -1,6 +1,7 @@
 // Training loop, evaluation, checkpoints and resume (paper §6; DESIGN §4-5).
 #include "run/trainer.h"
 
+#include <fcntl.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -62,22 +63,23 @@ void write_text_atomically(const fs::path& path, const std::string& text) {
   fs::rename(tmp, path);
 }
 
-// Claims a new run folder: writes `config.yaml` only if no other run has written one there.
-// link(2) never replaces its target, so of two runs started into the same folder at once exactly
-// one gets it, and the other fails before it writes anything else.
+// Claims a new run folder: creates `config.yaml` with O_EXCL, which fails when the file exists
+// (on every filesystem, unlike link(2)), so of two runs started into the same folder at once
+// exactly one gets it and the other stops before writing anything. The claimer then writes the
+// text over its empty file, atomically.
 void claim_run_folder(const fs::path& run_dir, const std::string& config_yaml) {
   const fs::path path = run_dir / "config.yaml";
-  const fs::path tmp = path.string() + ".claim." + std::to_string(::getpid());
-  write_text_atomically(tmp, config_yaml);
-  const int linked = ::link(tmp.c_str(), path.c_str());
-  const int err = errno;
-  fs::remove(tmp);
-  if (linked == 0) return;
-  if (err == EEXIST)
-    throw ConfigError("run folder " + run_dir.string() +
-                      " already holds a run (config.yaml); use --resume " + run_dir.string() +
-                      " to continue it, or another folder");
-  throw std::runtime_error("cannot write '" + path.string() + "': " + std::strerror(err));
+  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
+  if (fd < 0) {
+    const int err = errno;
+    if (err == EEXIST)
+      throw ConfigError("run folder " + run_dir.string() +
+                        " already holds a run (config.yaml); use --resume " + run_dir.string() +
+                        " to continue it, or another folder");
+    throw std::runtime_error("cannot create '" + path.string() + "': " + std::strerror(err));
+  }
+  ::close(fd);
+  write_text_atomically(path, config_yaml);
 }
 }  // namespace
 

@@ -7,6 +7,7 @@ function(areq_test_binary name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   add_executable(${name} ${sources})
   target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main areq_options)
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # "common/files.h"
   target_compile_definitions(${name} PRIVATE AREQ_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              AREQ_BINARY_DIR="${CMAKE_BINARY_DIR}")
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})

@@ -9,17 +9,12 @@
 #include <sstream>
 #include <string>
 
+#include "common/files.h"
+
 namespace areq {
 namespace {
 
 namespace fs = std::filesystem;
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path);
-  std::ostringstream text;
-  text << in.rdbuf();
-  return text.str();
-}
 
 fs::path fresh_dir(const std::string& name) {
   const fs::path dir = fs::temp_directory_path() / ("areq_metrics_" + name);
@@ -38,7 +33,7 @@ TEST(MetricsLog, ResumeDropsRowsAfterTheCheckpoint) {
     MetricsLog log(dir.string(), {"t_env", "a"}, /*keep_until=*/100);
     log.write({{"t_env", 150.0}, {"a", 1.5}});
   }
-  EXPECT_EQ(read_file(dir / "metrics.csv"), "t_env,a\n0,0\n100,10\n150,1.5\n");
+  EXPECT_EQ(test::read_text(dir / "metrics.csv"), "t_env,a\n0,0\n100,10\n150,1.5\n");
   fs::remove_all(dir);
 }
 
@@ -54,7 +49,7 @@ TEST(MetricsLog, ResumeWithNewColumnsRewritesTheCsvByName) {
     log.write({{"t_env", 20.0}, {"a", 5.0}, {"c", 6.0}, {"b", 7.0}});
   }
   // Old rows keep their values under the new header; the column they lack stays empty.
-  EXPECT_EQ(read_file(dir / "metrics.csv"), "t_env,a,c,b\n0,1,,2\n10,3,,4\n20,5,6,7\n");
+  EXPECT_EQ(test::read_text(dir / "metrics.csv"), "t_env,a,c,b\n0,1,,2\n10,3,,4\n20,5,6,7\n");
   fs::remove_all(dir);
 }
 

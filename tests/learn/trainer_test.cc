@@ -17,6 +17,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/files.h"
 #include "config/run_config.h"
 #include "run/metrics_log.h"
 #include "run/trainer.h"
@@ -449,13 +450,6 @@ TEST(TrainerResume, ResumeWithoutCheckpointIsAnError) {
 
 // ---- a new run claims its folder ----
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 // The folder's files, by name (to see that a refused run leaves nothing behind).
 std::vector<std::string> file_names(const fs::path& dir) {
   std::vector<std::string> out;
@@ -471,7 +465,7 @@ TEST(TrainerFolder, ANewRunRefusesAFolderThatHoldsARun) {
   const RunConfig first = tiny_config("areq", {"t_max=100", "seed=1"});
   const RunConfig second = tiny_config("vdn_rnn", {"t_max=100", "seed=2"});
   Trainer(first, dir.string(), /*resume=*/false, TrainerOptions{false});
-  const std::string yaml = read_text(dir / "config.yaml");
+  const std::string yaml = test::read_text(dir / "config.yaml");
   ASSERT_EQ(load_resolved_config((dir / "config.yaml").string()).seed, 1);
   try {
     Trainer(second, dir.string(), /*resume=*/false, TrainerOptions{false});
@@ -481,7 +475,7 @@ TEST(TrainerFolder, ANewRunRefusesAFolderThatHoldsARun) {
     EXPECT_NE(what.find(dir.string() + " already holds a run"), std::string::npos) << what;
     EXPECT_NE(what.find("--resume"), std::string::npos) << what;
   }
-  EXPECT_EQ(read_text(dir / "config.yaml"), yaml);
+  EXPECT_EQ(test::read_text(dir / "config.yaml"), yaml);
   EXPECT_EQ(file_names(dir), std::vector<std::string>{"config.yaml"});
   fs::remove_all(dir);
 }

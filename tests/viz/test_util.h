@@ -9,6 +9,7 @@
 #include <sstream>
 #include <string>
 
+#include "common/files.h"
 #include "env/episode_record.h"
 
 namespace areq::viz_test {
@@ -29,17 +30,8 @@ inline std::filesystem::path temp_dir() {
   return dir;
 }
 
-inline std::string read_text(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-inline void write_text(const std::filesystem::path& p, const std::string& text) {
-  std::ofstream out(p, std::ios::binary | std::ios::trunc);
-  out << text;
-}
+using test::read_text;
+using test::write_text;
 
 // A 6x7 room (walls on the border and at (2,3)), two agents, three goals, four steps:
 //   t=1: agent 0 right (1,1)->(1,2); agent 1 left (4,5)->(4,4).         reward -1

@@ -50,26 +50,31 @@ void gru_gates_rz(int64_t R, int64_t H, const float* __restrict x, const float* 
     }
 }
 
-// Pre-activation of n (x_n + b_n + r * (g_n + bh_n)); g_n + bh_n is kept for the backward.
-void gru_gate_n(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
-                const float* __restrict g, const float* __restrict bh, const float* __restrict r,
-                float* __restrict n, float* __restrict ghn) {
+// Twice the pre-activation of n, 2 (x_n + b_n + r * (g_n + bh_n)), for tanh(a) = 2 sigmoid(2a) - 1:
+// LibTorch 1.13's CPU tanh_ took 4x the time of sigmoid_ on the same [N, R, H] block (measured,
+// docs/benchmarks.md). g_n + bh_n is kept for the backward.
+void gru_gate_n2(int64_t R, int64_t H, const float* __restrict x, const float* __restrict bx,
+                 const float* __restrict g, const float* __restrict bh, const float* __restrict r,
+                 float* __restrict n2, float* __restrict ghn) {
   for (int64_t row = 0; row < R; ++row)
     for (int64_t j = 0; j < H; ++j) {
       const float gn = g[row * 3 * H + 2 * H + j] + bh[2 * H + j];
       ghn[row * H + j] = gn;
-      n[row * H + j] = x[row * 3 * H + 2 * H + j] + bx[2 * H + j] + r[row * H + j] * gn;
+      n2[row * H + j] = 2.0f * (x[row * 3 * H + 2 * H + j] + bx[2 * H + j] + r[row * H + j] * gn);
     }
 }
 
+// n = 2 s - 1 from s = sigmoid(2a) (written over s, kept for the backward), then
 // h = n + z (h_prev - n), written to the sequence and to the next step's state; h_prev is kept
 // for the backward.
 void gru_update(int64_t size, const float* __restrict h, const float* __restrict z,
-                const float* __restrict n, float* __restrict h_prev, float* __restrict out,
+                float* __restrict n, float* __restrict h_prev, float* __restrict out,
                 float* __restrict h_next) {
   for (int64_t i = 0; i < size; ++i) {
     h_prev[i] = h[i];
-    const float value = n[i] + z[i] * (h[i] - n[i]);
+    const float tanh_a = 2.0f * n[i] - 1.0f;
+    n[i] = tanh_a;
+    const float value = tanh_a + z[i] * (h[i] - tanh_a);
     out[i] = value;
     h_next[i] = value;
   }
@@ -123,9 +128,9 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
     st.r.select(1, k).sigmoid_();
     st.z.select(1, k).sigmoid_();
     for (int64_t m = 0; m < N; ++m)
-      gru_gate_n(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, bhp + m * 3 * H,
-                 block(st.r, m, k), block(st.n, m, k), block(st.ghn, m, k));
-    st.n.select(1, k).tanh_();
+      gru_gate_n2(R, H, block(gx, m, t), bxp + m * 3 * H, ghp + m * R * 3 * H, bhp + m * 3 * H,
+                  block(st.r, m, k), block(st.n, m, k), block(st.ghn, m, k));
+    st.n.select(1, k).sigmoid_();  // gru_update turns it into tanh
     for (int64_t m = 0; m < N; ++m)
       gru_update(R * H, h.data_ptr<float>() + m * R * H, block(st.z, m, k), block(st.n, m, k),
                  block(st.h_prev, m, k), block(all_h, m, t), h_next.data_ptr<float>() + m * R * H);

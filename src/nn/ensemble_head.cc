@@ -144,8 +144,9 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
 // through W_hh, direct: its part that bypasses W_hh), the gradients of the gate pre-activations
 // with respect to the input projections (gx) and the hidden projections (gh, whose n part is
 // scaled by r), and this step's direct part d z, written over `direct` (read first).
-// The bias gradients are summed on the way: sum_x += the rows of gx, sum_h += the rows of gh
-// (both [3H]). `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
+// The bias gradients are summed on the way (both [3H]): sum_x += the rows of gx, sum_h += the n
+// part of the rows of gh (its r and z parts are gx's; the caller copies them).
+// `__restrict` lets the compiler vectorise the loop; kUpstream drops the branch.
 template <bool kUpstream>
 void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const float* __restrict up,
                        const float* __restrict r, const float* __restrict z,
@@ -171,9 +172,7 @@ void gru_step_backward(int64_t R, int64_t H, const float* __restrict dh, const f
       sum_x[j] += dr;
       sum_x[H + j] += dz;
       sum_x[2 * H + j] += dn;
-      sum_h[j] += dr;
-      sum_h[H + j] += dz;
-      sum_h[2 * H + j] += dn * r[i];
+      sum_h[2 * H + j] += dn * r[i];  // its r and z parts equal sum_x's: copied after the loop
     }
   }
 }
@@ -244,7 +243,10 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
       }
       dh = torch::bmm(gh_t, w_hh_t);  // contiguous, fresh; plus dh_direct
     }
-    if (fused) dh = dh + dh_direct;
+    if (fused) {
+      dh = dh + dh_direct;
+      d_b_hh.narrow(2, 0, 2 * H).copy_(d_b_ih.narrow(2, 0, 2 * H));  // gh's r, z parts are gx's
+    }
     const torch::Tensor d_gh_rows = d_gh.view({N, steps * R, 3 * H});
     const torch::Tensor d_gx_rows = d_gx.view({N, steps * R, 3 * H});
     const torch::Tensor d_w_hh =

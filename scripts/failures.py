@@ -9,7 +9,11 @@ the environment's record format, DESIGN §2) and prints one JSON object.
   (`steps_left`, mean); `unreachable` counts the episodes where no agent could have reached the
   goal in the steps left even on a shortest path, `reachable` the others; `approach_rate` is
   the mean over episodes of (distance at t_last - distance at the end) / steps left, i.e. how
-  many path cells per step the team closed (1.0 = the nearest agent walks a shortest path).
+  many path cells per step the team closed (1.0 = the nearest agent walks a shortest path);
+  `start_distance_rank` counts the episodes by the remaining goal's rank among all the
+  episode's goals by path distance to the nearest agent at the start (1 = the farthest), and
+  `isolation_rank` by its rank by path distance to the nearest other goal (1 = the most
+  isolated); a rank is 1 + the number of goals strictly farther / more isolated.
 
 An unsolved episode always runs to the scenario's episode_limit, so its number of steps is the
 limit; no scenario is needed.
@@ -37,8 +41,13 @@ def path_distances(grid, source):
     return dist
 
 
+def counts(values):
+    """{"value": how often} in increasing order of the (integer) values."""
+    return {str(k): v for k, v in sorted(collections.Counter(values).items())}
+
+
 def analyse(lines):
-    by_left = collections.Counter()
+    goals_left = []  # per unsolved episode
     one_left = []
     episodes = successes = 0
     for number, line in enumerate(lines, 1):
@@ -58,18 +67,25 @@ def analyse(lines):
         if not left:
             successes += 1
             continue
-        by_left[str(len(left))] += 1
+        goals_left.append(len(left))
         if len(left) != 1 or not collected_at:
             continue
-        dist = path_distances(grid, tuple(goals[left[0]]))
+        goal_dist = [path_distances(grid, tuple(g)) for g in goals]
+        dist = goal_dist[left[0]]
         t_last = max(collected_at.values())
         def nearest(t):  # t >= 1: the path distance of the nearest agent after step t
             return min(dist.get(tuple(a), float("inf")) for a in steps[t - 1]["agents"])
         steps_left = len(steps) - t_last
         d_last, d_end = nearest(t_last), nearest(len(steps))
-        one_left.append((t_last, d_last, steps_left, d_end))
+        start = [min(d.get(tuple(a), float("inf")) for a in record["agents"]) for d in goal_dist]
+        isolation = [min((goal_dist[g].get(tuple(goals[o]), float("inf"))
+                          for o in range(len(goals)) if o != g), default=float("inf"))
+                     for g in range(len(goals))]
+        def rank(values):  # 1 + how many goals have a strictly larger value than the left one
+            return 1 + sum(v > values[left[0]] for v in values)
+        one_left.append((t_last, d_last, steps_left, d_end, rank(start), rank(isolation)))
     summary = {"episodes": episodes, "successes": successes,
-               "failures_by_goals_left": dict(sorted(by_left.items(), key=lambda kv: int(kv[0])))}
+               "failures_by_goals_left": counts(goals_left)}
     if one_left:
         n = len(one_left)
         summary["one_left"] = {
@@ -80,6 +96,8 @@ def analyse(lines):
             "unreachable": sum(1 for o in one_left if o[1] > o[2]),
             "reachable": sum(1 for o in one_left if o[1] <= o[2]),
             "approach_rate": sum((o[1] - o[3]) / max(o[2], 1) for o in one_left) / n,
+            "start_distance_rank": counts(o[4] for o in one_left),
+            "isolation_rank": counts(o[5] for o in one_left),
         }
     return summary
 

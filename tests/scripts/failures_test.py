@@ -55,21 +55,33 @@ class Failures(unittest.TestCase):
             record([[1, 2], [3, 1]], [(1, 2), (1, 2), (1, 3), (1, 2)], {1: [0]}),
             # two goals left
             record([[1, 2], [3, 1], [3, 5]], [(1, 2), (1, 2), (1, 2), (1, 2)], {1: [0]}),
+            # goals 0 and 2 collected (steps 1 and 6), goal 1 at (3, 1) left, 4 cells from (3, 5)
+            # with 2 steps left (limit 8): unreachable; the agent ends at (3, 3), 2 away: rate 1.
+            # From the start (1, 1) the goals are 1, 2 and 6 cells away: goal 1 ranks 2nd
+            # farthest. Nearest other goal: goal 0 3 cells (goal 1), goal 1 3 (goal 0), goal 2 4
+            # (goal 1): goal 1 ranks 2nd most isolated.
+            record([[1, 2], [3, 1], [3, 5]],
+                   [(1, 2), (1, 3), (1, 4), (1, 5), (2, 5), (3, 5), (3, 4), (3, 3)],
+                   {1: [0], 6: [2]}),
         ]
         out = run([json.dumps(e) for e in episodes])
         self.assertEqual(out.returncode, 0, out.stderr)
         got = json.loads(out.stdout)
-        self.assertEqual(got["episodes"], 4)
+        self.assertEqual(got["episodes"], 5)
         self.assertEqual(got["successes"], 1)
-        self.assertEqual(got["failures_by_goals_left"], {"1": 2, "2": 1})
+        self.assertEqual(got["failures_by_goals_left"], {"1": 3, "2": 1})
         one = got["one_left"]
-        self.assertEqual(one["episodes"], 2)
-        self.assertEqual(one["unreachable"], 1)
+        self.assertEqual(one["episodes"], 3)
+        self.assertEqual(one["unreachable"], 2)
         self.assertEqual(one["reachable"], 1)
-        self.assertAlmostEqual(one["t_last"], 1.0)
-        self.assertAlmostEqual(one["distance_at_t_last"], 4.0)  # (5 + 3) / 2
-        self.assertAlmostEqual(one["steps_left"], 3.0)
-        self.assertAlmostEqual(one["approach_rate"], 0.5)  # (1 + 0) / 2
+        self.assertAlmostEqual(one["t_last"], 8 / 3)  # (1 + 1 + 6) / 3
+        self.assertAlmostEqual(one["distance_at_t_last"], 4.0)  # (5 + 3 + 4) / 3
+        self.assertAlmostEqual(one["steps_left"], 8 / 3)  # (3 + 3 + 2) / 3
+        self.assertAlmostEqual(one["approach_rate"], 2 / 3)  # (1 + 0 + 1) / 3
+        # Two-goal episodes: the left goal is the farther (6 and 2 cells against 1) and, the
+        # pair's distances being equal, ties for the most isolated.
+        self.assertEqual(one["start_distance_rank"], {"1": 2, "2": 1})
+        self.assertEqual(one["isolation_rank"], {"1": 2, "2": 1})
 
     def test_a_bad_line_is_named(self):
         good = json.dumps(record([[1, 2]], [(1, 2)], {1: [0]}))

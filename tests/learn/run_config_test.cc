@@ -92,11 +92,12 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     const char* optimizer;
     int64_t t_max;
     double td_lambda = 0.0;
+    double grad_norm_clip = 10.0;  // default.yaml's (pymarl's)
   };
   const std::vector<std::string> both = {"geodesic", "map"};
   const std::vector<Want> wants = {
       {"areq", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000},
-      {"areq_tdl", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6},
+      {"areq_tdl", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6, 5000.0},
       {"areq_wo_atten", "fc", 4, 2, "qmix", both, 3, false, "adam", 1500000},
       {"areq_wo_sgeo", "attention", 4, 2, "qmix", {"map"}, 3, false, "adam", 1500000},
       {"areq_wo_re", "attention", 1, 1, "qmix", both, 3, false, "adam", 1500000},
@@ -121,10 +122,10 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     EXPECT_EQ(c.optimizer, w.optimizer);
     EXPECT_EQ(c.t_max, w.t_max);
     EXPECT_DOUBLE_EQ(c.td_lambda, w.td_lambda);
+    EXPECT_DOUBLE_EQ(c.grad_norm_clip, w.grad_norm_clip);
     // Defaults from default.yaml that no preset changes (DESIGN §4).
     EXPECT_DOUBLE_EQ(c.gamma, 0.99);
     EXPECT_DOUBLE_EQ(c.lr, 0.0005);
-    EXPECT_DOUBLE_EQ(c.grad_norm_clip, 10.0);
     EXPECT_EQ(c.target_update_interval, 200);
     EXPECT_EQ(c.batch_size, 32);
     EXPECT_EQ(c.buffer_size, 5000);

@@ -75,11 +75,14 @@ class Discrete:
 def _observation_space(spec: Dict[str, Any]) -> Dict[str, Box]:
     f, k = spec["fov"], spec["max_local_goals"]
     f32 = np.dtype(np.float32)
+    # Euclidean distances and offsets over the diagonal, and counts / n_goals, lie in [-1, 1];
+    # view radii and maze path lengths can exceed 1.
+    bounded = spec["goal_dist_unit"] == "diagonal" and spec["goal_dist_metric"] == "euclidean"
     return {
         "local_map": Box((2, f, f), f32, 0.0, 1.0),
         "local_goals": Box((k, 2), f32, -1.0, 1.0),
         "local_goals_count": Box((), np.dtype(np.int32), 0, k),
-        "goal_dist": Box((8,), f32, -1.0, 1.0),
+        "goal_dist": Box((spec["goal_dist_size"],), f32, -1.0, 1.0 if bounded else np.inf),
     }
 
 

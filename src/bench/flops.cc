@@ -33,7 +33,7 @@ PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
     if (c.agent == "attention") {
       // The heads' member input layer is folded into the values (nn/embedders.h), so the values
       // are H wide and there is no member layer.
-      f.on_data += 2.0 * 8 * d;                   // goal-distribution token embedding
+      f.on_data += 2.0 * s.goal_dist_size() * d;  // goal-distribution token embedding
       f.on_activations += 2.0 * d * N * (d + H);  // its score (e_lm Wq^T Wk . e_gd) and value
       // Scores against the row's own goal tokens (d wide) and the weighted sum of their values
       // (H wide), counted for K tokens (the most a row can show; a typical row shows fewer, so
@@ -44,7 +44,7 @@ PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
                        2.0 * T * d * N * H;
     } else {
       member = d;
-      f.on_activations += 2.0 * (d + 2 * K + 8) * N * d;  // fc embedder
+      f.on_activations += 2.0 * (d + 2 * K + s.goal_dist_size()) * N * d;  // fc embedder
     }
   }
   (shared_is_data ? f.on_data : f.head) += 2.0 * shared * H * N;

@@ -95,12 +95,14 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
     // Local goals (nearest first, ties by goal id) and sector distances, scanning every goal.
     std::vector<std::pair<int, int>> in_view;
     std::vector<double> best(kNumSectors, -1.0);
+    std::vector<int> in_sector(kNumSectors, 0);
     for (int k = 0; k < s.n_goals; ++k) {
       if (collected[k]) continue;
       const int dr = goals[k].row - me.row, dc = goals[k].col - me.col;
       const double dist = std::sqrt(double(dr) * dr + double(dc) * dc);
       const int sec = naive_sector(dr, dc);
       if (best[sec] < 0 || dist < best[sec]) best[sec] = dist;
+      in_sector[sec] += 1;
       if (std::abs(dr) <= R && std::abs(dc) <= R) in_view.emplace_back(dr * dr + dc * dc, k);
     }
     std::sort(in_view.begin(), in_view.end());
@@ -113,10 +115,21 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
         row[2 * q + 1] = q < shown ? float(goals[in_view[q].second].col - me.col) / float(R) : 0.0f;
       }
     }
-    if (out.goal_dist)
+    if (out.goal_dist) {
+      std::vector<float> row;  // nearest per sector, then the optional extras (EnvSpec)
       for (int sec = 0; sec < kNumSectors; ++sec)
-        out.goal_dist[i * kNumSectors + sec] =
-            best[sec] < 0 ? -1.0f : static_cast<float>(best[sec] / diagonal);
+        row.push_back(best[sec] < 0 ? -1.0f : static_cast<float>(best[sec] / diagonal));
+      if (s.goal_dist_counts)
+        for (int sec = 0; sec < kNumSectors; ++sec)
+          row.push_back(static_cast<float>(in_sector[sec]) / static_cast<float>(s.n_goals));
+      if (s.teammate_offsets)
+        for (int j = 0; j < s.n_agents; ++j)
+          if (j != i) {
+            row.push_back(static_cast<float>(double(agents[j].row - me.row) / diagonal));
+            row.push_back(static_cast<float>(double(agents[j].col - me.col) / diagonal));
+          }
+      std::copy(row.begin(), row.end(), out.goal_dist + i * s.goal_dist_size());
+    }
   }
 
   // s_geodesic: one A* search per agent-goal pair.

@@ -311,12 +311,14 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
   }
   float nearest[kNumSectors];
   int nearest_key[kNumSectors];  // squared distance or path length; -1: no goal in the sector
-  for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1;
+  int in_sector[kNumSectors];    // uncollected goals per sector
+  for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1, in_sector[s] = 0;
   for (int k = 0; k < spec_.n_goals; ++k) {
     if (collected_[k]) continue;
     const int dr = goals_[k].row - me.row, dc = goals_[k].col - me.col;
     const int d2 = dr * dr + dc * dc;
     const int s = sector_of(dr, dc);
+    ++in_sector[s];
     const int key = my_paths ? my_paths[k] : d2;  // kUnreachable (-1) never becomes the nearest
     if (key >= 0 && (nearest_key[s] < 0 || key < nearest_key[s])) nearest_key[s] = key;
     if (dr >= -R && dr <= R && dc >= -R && dc <= R) goal_scratch_.emplace_back(d2, k);
@@ -331,6 +333,17 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
       nearest[s] = nearest_key[s] < 0 ? -1.0f : static_cast<float>(d / unit);
     }
     std::memcpy(goal_dist, nearest, sizeof(nearest));
+    float* extra = goal_dist + kNumSectors;  // the optional extras, in the order of EnvSpec
+    if (spec_.goal_dist_counts)
+      for (int s = 0; s < kNumSectors; ++s)
+        *extra++ = static_cast<float>(in_sector[s]) / static_cast<float>(spec_.n_goals);
+    if (spec_.teammate_offsets) {
+      for (int j = 0; j < spec_.n_agents; ++j) {
+        if (j == agent) continue;
+        *extra++ = static_cast<float>((agents_[j].row - me.row) / unit);
+        *extra++ = static_cast<float>((agents_[j].col - me.col) / unit);
+      }
+    }
   }
   if (local_goals || count) {
     const int K = spec_.max_local_goals;

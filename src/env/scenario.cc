@@ -78,6 +78,8 @@ EnvSpec make_spec(const ScenarioConfig& c) {
   s.n_goals = c.n_goals;
   s.fov = c.fov;
   s.view_radius = c.fov / 2;
+  s.goal_dist_counts = c.goal_dist_counts;
+  s.teammate_offsets = c.teammate_offsets;
   s.max_local_goals = c.max_local_goals;
   s.episode_limit = c.episode_limit;
   return s;

@@ -32,6 +32,11 @@ struct ScenarioConfig {
   // "geodesic" (the maze path length from the agent, the state's BFS fields; the nearest goal of
   // a sector by that length; not in the paper: an experiment on what out-of-view goals cost).
   std::string goal_dist_metric = "euclidean";
+  // Not in the paper, off by default (docs/environment.md, "Extra global observations"): append
+  // to goal_dist, per sector, the number of uncollected goals / n_goals ...
+  bool goal_dist_counts = false;
+  // ... and, per other agent in index order, its offset (drow, dcol) in goal_dist's unit.
+  bool teammate_offsets = false;
   int episode_limit = 50;
   double reward_step = -1.0;
   double reward_goal = 5.0;
@@ -59,12 +64,18 @@ struct EnvSpec {
   int max_local_goals = 0;
   int episode_limit = 0;
   int n_actions = kNumActions;
+  bool goal_dist_counts = false;  // ScenarioConfig's extras, which widen goal_dist
+  bool teammate_offsets = false;
 
   int fov_cells() const { return fov * fov; }
   // Per agent.
   int local_map_size() const { return kLocalMapChannels * fov_cells(); }  // [2, fov, fov]
   int local_goals_size() const { return 2 * max_local_goals; }            // [K, 2]
-  int goal_dist_size() const { return kNumSectors; }                      // [8]
+  // [8], + 8 sector counts, + 2 (n - 1) teammate offsets.
+  int goal_dist_size() const {
+    return kNumSectors + (goal_dist_counts ? kNumSectors : 0) +
+           (teammate_offsets ? 2 * (n_agents - 1) : 0);
+  }
   // Per env: state = [s_geodesic (n*g), s_map (n*3*fov*fov)].
   int state_geodesic_size() const { return n_agents * n_goals; }
   int state_map_size() const { return n_agents * kStateMapChannels * fov_cells(); }

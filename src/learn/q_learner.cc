@@ -13,6 +13,7 @@ AgentNetOptions agent_net_options(const RunConfig& c, const EnvSpec& s) {
   o.kind = c.agent;
   o.fov = s.fov;
   o.max_local_goals = s.max_local_goals;
+  o.goal_dist_dim = s.goal_dist_size();
   o.extra_dim = obs_features(c, s).extra_dim();
   o.embed_dim = c.embed_dim;
   o.members = c.ensemble_size;

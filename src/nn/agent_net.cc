@@ -40,6 +40,7 @@ AgentNetImpl::AgentNetImpl(const AgentNetOptions& o) : options_(o) {
   EmbedderOptions e;
   e.fov = o.fov;
   e.max_local_goals = o.max_local_goals;
+  e.goal_dist_dim = o.goal_dist_dim;
   e.extra_dim = o.extra_dim;
   e.embed_dim = o.embed_dim;
   e.members = o.members;

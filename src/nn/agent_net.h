@@ -17,6 +17,7 @@ struct AgentNetOptions {
   std::string kind = "attention";
   int64_t fov = 11;
   int64_t max_local_goals = 16;
+  int64_t goal_dist_dim = 8;
   int64_t extra_dim = 0;
   int64_t embed_dim = 64;
   int64_t members = 1;  // N

@@ -10,7 +10,6 @@ namespace areq {
 namespace {
 int64_t conv_side(int64_t fov) { return (fov - 3) / 2 + 1; }
 constexpr int64_t kConvChannels = 16;
-constexpr int64_t kGoalDistDim = 8;
 }  // namespace
 
 LocalMapEncoderImpl::LocalMapEncoderImpl(const EmbedderOptions& o) {
@@ -31,7 +30,7 @@ AttentionEmbedderImpl::AttentionEmbedderImpl(const EmbedderOptions& o) : options
   const int64_t d = o.embed_dim, N = o.members;
   local_map_ = register_module("local_map", LocalMapEncoder(o));
   goal_token_ = register_module("goal_token", torch::nn::Linear(2, d));
-  goal_dist_ = register_module("goal_dist", torch::nn::Linear(kGoalDistDim, d));
+  goal_dist_ = register_module("goal_dist", torch::nn::Linear(o.goal_dist_dim, d));
   query_ =
       register_module("query", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
   key_ = register_module("key", torch::nn::Linear(torch::nn::LinearOptions(d, N * d).bias(false)));
@@ -127,8 +126,9 @@ Embedding AttentionEmbedderImpl::embed(const ObsBatch& obs, const torch::Tensor&
 
 FcEmbedderImpl::FcEmbedderImpl(const EmbedderOptions& o) : options_(o) {
   local_map_ = register_module("local_map", LocalMapEncoder(o));
-  fc_ = register_module("fc", torch::nn::Linear(o.embed_dim + 2 * o.max_local_goals + kGoalDistDim,
-                                                o.members * o.embed_dim));
+  fc_ =
+      register_module("fc", torch::nn::Linear(o.embed_dim + 2 * o.max_local_goals + o.goal_dist_dim,
+                                              o.members * o.embed_dim));
 }
 
 Embedding FcEmbedderImpl::forward(const ObsBatch& obs) {
@@ -140,7 +140,7 @@ Embedding FcEmbedderImpl::forward(const ObsBatch& obs) {
 }
 
 int64_t FlatEmbedderImpl::shared_dim() const {
-  return 2 * options_.fov * options_.fov + 2 * options_.max_local_goals + kGoalDistDim +
+  return 2 * options_.fov * options_.fov + 2 * options_.max_local_goals + options_.goal_dist_dim +
          options_.extra_dim;
 }
 

@@ -25,9 +25,10 @@ struct Embedding {
 struct EmbedderOptions {
   int64_t fov = 11;
   int64_t max_local_goals = 16;
-  int64_t extra_dim = 0;   // one-hot id / last action width
-  int64_t embed_dim = 64;  // d
-  int64_t members = 1;     // N (= attention heads)
+  int64_t goal_dist_dim = 8;  // EnvSpec::goal_dist_size(): 8 sectors + optional extras
+  int64_t extra_dim = 0;      // one-hot id / last action width
+  int64_t embed_dim = 64;     // d
+  int64_t members = 1;        // N (= attention heads)
 };
 
 class EmbedderImpl : public torch::nn::Module {

@@ -81,6 +81,9 @@ py::dict spec_dict(const EnvSpec& s, const ScenarioConfig& c) {
   d["fov"] = s.fov;
   d["view_radius"] = s.view_radius;
   d["max_local_goals"] = s.max_local_goals;
+  d["goal_dist_size"] = s.goal_dist_size();
+  d["goal_dist_unit"] = c.goal_dist_unit;
+  d["goal_dist_metric"] = c.goal_dist_metric;
   d["episode_limit"] = s.episode_limit;
   d["n_actions"] = s.n_actions;
   d["state_size"] = s.state_size();
@@ -139,7 +142,7 @@ class PyGapEnv {
     obs["local_map"] = copy_array(buffers_.local_map.data(), {n, kLocalMapChannels, f, f});
     obs["local_goals"] = copy_array(buffers_.local_goals.data(), {n, s.max_local_goals, 2});
     obs["local_goals_count"] = copy_array(buffers_.local_goals_count.data(), {n});
-    obs["goal_dist"] = copy_array(buffers_.goal_dist.data(), {n, kNumSectors});
+    obs["goal_dist"] = copy_array(buffers_.goal_dist.data(), {n, s.goal_dist_size()});
     return obs;
   }
 
@@ -176,7 +179,7 @@ class PyEnvPool {
     local_map_ = view(b.local_map.data(), {B, n, kLocalMapChannels, f, f}, owner);
     local_goals_ = view(b.local_goals.data(), {B, n, s.max_local_goals, 2}, owner);
     local_goals_count_ = view(b.local_goals_count.data(), {B, n}, owner);
-    goal_dist_ = view(b.goal_dist.data(), {B, n, kNumSectors}, owner);
+    goal_dist_ = view(b.goal_dist.data(), {B, n, s.goal_dist_size()}, owner);
     state_ = view(b.state.data(), {B, s.state_size()}, owner);
     reward_ = view(b.reward.data(), {B}, owner);
     // uint8 buffers holding only 0 and 1, viewed as NumPy bool (same size, no copy).

@@ -107,6 +107,16 @@ TEST(NaiveEquivalence, FovAndCapVariants) {
   EXPECT_EQ(compare_rollout(wide, 6, 150), 151);
 }
 
+// The optional goal_dist extras (sector counts, teammate offsets), alone and together.
+TEST(NaiveEquivalence, GoalDistExtras) {
+  ScenarioConfig counts = load_scenario("small", {"goal_dist_counts=true"});
+  EXPECT_EQ(compare_rollout(counts, 7, 150), 151);
+  ScenarioConfig both =
+      load_scenario("default", {"goal_dist_counts=true", "teammate_offsets=true"});
+  EXPECT_EQ(make_spec(both).goal_dist_size(), 8 + 8 + 2 * 3);
+  EXPECT_EQ(compare_rollout(both, 8, 150), 151);
+}
+
 // A* by hand on a walled 5x5 map with a pillar:
 //   #####
 //   #...#     (1,1) -> (3,3): 4;  (1,1) -> (2,3): 3;  (1,2) -> (3,2): 4 (around the pillar)

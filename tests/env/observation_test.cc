@@ -222,6 +222,60 @@ TEST(Observation, GoalDistUsesRectangularDiagonal) {
   for (int k = 1; k < 8; ++k) EXPECT_EQ(buf.goal_dist[k], -1.0f);
 }
 
+// The goal_dist extras (not in the paper). An open 9x9 map (diagonal sqrt 162), 4 goals:
+//   A0 (4,4): g0 (2,7) = (-2,+3) 33.7 deg s0; g1 (4,8) = (0,+4) s0; g2 (0,4) = (-4,0) s2;
+//             g3 (7,1) = (+3,-3) 225 deg s5.  Counts /4: s0 .5, s2 .25, s5 .25.
+//   A1 (1,7): g0 (+1,0) s6; g1 (+3,+1) 288.4 deg s6; g2 (-1,-3) 161.6 deg s3; g3 (+6,-6) s5.
+//   A2 (8,0): see below. Teammate offsets, other agents in index order, / sqrt 162:
+//   A0: A1 (-3,+3), A2 (+4,-4); A1: A0 (+3,-3), A2 (+7,-7).
+// A1 steps down onto g0 and collects it: A0's s0 count drops to .25, A1 at (2,7) sees g1
+// (+2,+1) s6, g2 (-2,-3) s3, g3 (+5,-6) 219.8 deg s4, and A0's offset to A1 is (-2,+3).
+TEST(Observation, GoalDistExtrasCountsAndTeammateOffsets) {
+  const Grid grid = grid_from_strings(std::vector<std::string>(9, std::string(9, '.')), "t");
+  const std::vector<Cell> agents = {{4, 4}, {1, 7}, {8, 0}};
+  const std::vector<Cell> goals = {{2, 7}, {4, 8}, {0, 4}, {7, 1}};
+  ScenarioConfig c = hand_config(3, 4, 5);
+  c.goal_dist_counts = true;
+  c.teammate_offsets = true;
+  GapEnv env(c);
+  ASSERT_EQ(env.spec().goal_dist_size(), 8 + 8 + 4);
+  env.reset_to(grid, agents, goals);
+  Filled buf(env.spec());
+  env.write_observations(buf.view());
+  const float u = static_cast<float>(std::sqrt(162.0));
+  auto expect_row = [&](int agent, const std::vector<float>& counts,
+                        const std::vector<float>& offsets, const std::string& what) {
+    const float* row = buf.goal_dist.data() + agent * 20;
+    for (int k = 0; k < 8; ++k)
+      EXPECT_FLOAT_EQ(row[8 + k], counts[k]) << what << " agent " << agent << " count " << k;
+    for (size_t q = 0; q < offsets.size(); ++q)
+      EXPECT_FLOAT_EQ(row[16 + q], offsets[q] / u) << what << " agent " << agent << " offset " << q;
+  };
+  expect_row(0, {.5f, 0, .25f, 0, 0, .25f, 0, 0}, {-3, 3, 4, -4}, "start");
+  expect_row(1, {0, 0, 0, .25f, 0, .25f, .5f, 0}, {3, -3, 7, -7}, "start");
+  // A2 (8,0): g0 (-6,+7) 40.6 deg s0, g1 (-4,+8) s0, g2 (-8,+4) 63.4 deg s1, g3 (-1,+1) s1.
+  expect_row(2, {.5f, .5f, 0, 0, 0, 0, 0, 0}, {-4, 4, -7, 7}, "start");
+  // The nearest distances still come first: A0's s0 holds g0 at sqrt 13.
+  EXPECT_FLOAT_EQ(buf.goal_dist[0], static_cast<float>(std::sqrt(13.0) / std::sqrt(162.0)));
+
+  const int32_t moves[3] = {0, 2, 0};  // A1 down onto g0
+  ASSERT_EQ(env.step(moves).goals_collected, 1);
+  env.write_observations(buf.view());
+  expect_row(0, {.25f, 0, .25f, 0, 0, .25f, 0, 0}, {-2, 3, 4, -4}, "after g0");
+  expect_row(1, {0, 0, 0, .25f, .25f, 0, .25f, 0}, {2, -3, 6, -7}, "after g0");
+
+  // Offsets alone follow the 8 distances directly.
+  ScenarioConfig only = hand_config(3, 4, 5);
+  only.teammate_offsets = true;
+  GapEnv plain(only);
+  ASSERT_EQ(plain.spec().goal_dist_size(), 8 + 4);
+  plain.reset_to(grid, agents, goals);
+  Filled out(plain.spec());
+  plain.write_observations(out.view());
+  EXPECT_FLOAT_EQ(out.goal_dist[12 + 8], 3 / u);  // agent 1, first offset (A0's drow)
+  EXPECT_FLOAT_EQ(out.goal_dist[12 + 11], -7 / u);
+}
+
 // goal_dist_unit: view_radius divides by R = fov / 2 instead of the diagonal. The sector test's
 // goals with fov 11 (R = 5): distances 1, 2 sqrt2, ..., 8 sqrt2 over 5; fov 7 (R = 3) over 3.
 TEST(Observation, GoalDistInViewRadii) {

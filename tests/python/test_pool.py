@@ -67,6 +67,22 @@ def test_shapes_and_dtypes():
     assert pool.state_space.shape == got["state"].shape[1:]
 
 
+def test_goal_dist_extras_widen_goal_dist():
+    # 8 distances + 8 sector counts + 2 * 3 teammate offsets (docs/environment.md).
+    pool = areq.EnvPool("default", num_envs=2, num_threads=1, seed=3, goal_dist_counts=True,
+                        teammate_offsets=True)
+    assert pool.spec["goal_dist_size"] == 22
+    obs, _ = pool.reset()
+    assert obs["goal_dist"].shape == (2, 4, 22)
+    assert pool.single_observation_space["goal_dist"].shape == (22,)
+    # Every goal lies in exactly one sector: the counts of each agent sum to 10 / 10.
+    np.testing.assert_allclose(obs["goal_dist"][..., 8:16].sum(-1), 1.0, rtol=0, atol=1e-6)
+    # Agent 0's offset to agent 1 is minus agent 1's offset to agent 0.
+    np.testing.assert_array_equal(obs["goal_dist"][:, 0, 16:18], -obs["goal_dist"][:, 1, 16:18])
+    geo = areq.EnvPool("default", num_envs=1, num_threads=1, seed=3, goal_dist_metric="geodesic")
+    assert geo.single_observation_space["goal_dist"].high == np.inf
+
+
 def test_results_are_views_on_the_pools_buffers():
     pool = areq.EnvPool("default", num_envs=3, num_threads=1, seed=2)
     rng = np.random.default_rng(0)

@@ -107,7 +107,7 @@ TEST(NaiveEquivalence, FovAndCapVariants) {
   EXPECT_EQ(compare_rollout(wide, 6, 150), 151);
 }
 
-// The optional goal_dist extras (sector counts, teammate offsets), alone and together.
+// The optional goal_dist extras: sector counts alone, then counts and teammate offsets together.
 TEST(NaiveEquivalence, GoalDistExtras) {
   ScenarioConfig counts = load_scenario("small", {"goal_dist_counts=true"});
   EXPECT_EQ(compare_rollout(counts, 7, 150), 151);

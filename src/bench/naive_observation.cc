@@ -1,5 +1,6 @@
 // Naive GAP observations and state: A* per agent-goal pair, per-cell bounds checks, atan2
-// sectors (see naive_observation.h). Deliberately simple; correctness over speed.
+// sectors, and with goal_dist_metric: geodesic one more A* per agent-goal pair for the sector
+// distances (see naive_observation.h). Deliberately simple; correctness over speed.
 #include "bench/naive_observation.h"
 
 #include <algorithm>
@@ -68,8 +69,12 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
   const auto& agents = env.agent_cells();
   const auto& goals = env.goal_cells();
   const auto& collected = env.goal_collected();
-  const double diagonal =
-      std::sqrt(double(grid.rows()) * grid.rows() + double(grid.cols()) * grid.cols());
+  // goal_dist's unit and metric (scenario keys goal_dist_unit, goal_dist_metric).
+  const double unit =
+      env.config().goal_dist_unit == "view_radius"
+          ? double(R)
+          : std::sqrt(double(grid.rows()) * grid.rows() + double(grid.cols()) * grid.cols());
+  const bool by_path = env.config().goal_dist_metric == "geodesic";
 
   for (int i = 0; i < s.n_agents; ++i) {
     const Cell me = agents[i];
@@ -99,9 +104,11 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
     for (int k = 0; k < s.n_goals; ++k) {
       if (collected[k]) continue;
       const int dr = goals[k].row - me.row, dc = goals[k].col - me.col;
-      const double dist = std::sqrt(double(dr) * dr + double(dc) * dc);
+      // A goal the agent cannot reach has no path length and is never a sector's nearest.
+      const double dist = by_path ? double(astar_distance(grid, me, goals[k]))
+                                  : std::sqrt(double(dr) * dr + double(dc) * dc);
       const int sec = naive_sector(dr, dc);
-      if (best[sec] < 0 || dist < best[sec]) best[sec] = dist;
+      if (dist >= 0 && (best[sec] < 0 || dist < best[sec])) best[sec] = dist;
       in_sector[sec] += 1;
       if (std::abs(dr) <= R && std::abs(dc) <= R) in_view.emplace_back(dr * dr + dc * dc, k);
     }
@@ -118,15 +125,15 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
     if (out.goal_dist) {
       std::vector<float> row;  // nearest per sector, then the optional extras (EnvSpec)
       for (int sec = 0; sec < kNumSectors; ++sec)
-        row.push_back(best[sec] < 0 ? -1.0f : static_cast<float>(best[sec] / diagonal));
+        row.push_back(best[sec] < 0 ? -1.0f : static_cast<float>(best[sec] / unit));
       if (s.goal_dist_counts)
         for (int sec = 0; sec < kNumSectors; ++sec)
           row.push_back(static_cast<float>(in_sector[sec]) / static_cast<float>(s.n_goals));
       if (s.teammate_offsets)
         for (int j = 0; j < s.n_agents; ++j)
           if (j != i) {
-            row.push_back(static_cast<float>(double(agents[j].row - me.row) / diagonal));
-            row.push_back(static_cast<float>(double(agents[j].col - me.col) / diagonal));
+            row.push_back(static_cast<float>(double(agents[j].row - me.row) / unit));
+            row.push_back(static_cast<float>(double(agents[j].col - me.col) / unit));
           }
       std::copy(row.begin(), row.end(), out.goal_dist + i * s.goal_dist_size());
     }

@@ -117,6 +117,21 @@ TEST(NaiveEquivalence, GoalDistExtras) {
   EXPECT_EQ(compare_rollout(both, 8, 150), 151);
 }
 
+// goal_dist's other unit and metric (docs/environment.md): distances over the view radius,
+// maze path lengths (one A* per agent-goal pair in the naive path, the BFS fields in the fast
+// one), and both with the extras, whose teammate offsets share the unit. Dense walls make most
+// path lengths longer than the straight line.
+TEST(NaiveEquivalence, GoalDistUnitAndMetric) {
+  ScenarioConfig radius = load_scenario("small", {"goal_dist_unit=view_radius"});
+  EXPECT_EQ(compare_rollout(radius, 9, 150), 151);
+  ScenarioConfig path = load_scenario("default", {"goal_dist_metric=geodesic", "density=0.4"});
+  EXPECT_EQ(compare_rollout(path, 10, 150), 151);
+  ScenarioConfig all =
+      load_scenario("default", {"goal_dist_metric=geodesic", "goal_dist_unit=view_radius",
+                                "goal_dist_counts=true", "teammate_offsets=true", "density=0.4"});
+  EXPECT_EQ(compare_rollout(all, 11, 150), 151);
+}
+
 // A* by hand on a walled 5x5 map with a pillar:
 //   #####
 //   #...#     (1,1) -> (3,3): 4;  (1,1) -> (2,3): 3;  (1,2) -> (3,2): 4 (around the pillar)

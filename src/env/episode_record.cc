@@ -1,6 +1,7 @@
 // Episode records as JSON lines (DESIGN §2).
 #include "env/episode_record.h"
 
+#include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
@@ -27,6 +28,15 @@ void EpisodeRecorder::add_step(const GapEnv& env, const StepResult& result) {
   step.reward = result.reward;
   record_.steps.push_back(std::move(step));
   record_.terminated = result.terminated;
+}
+
+void EpisodeRecorder::set_last_q(const float* q, int n_agents, int n_actions) {
+  if (record_.steps.empty()) throw std::logic_error("set_last_q: no step recorded yet");
+  auto& rows = record_.steps.back().q;
+  rows.assign(static_cast<size_t>(n_agents), std::vector<double>(static_cast<size_t>(n_actions)));
+  for (int i = 0; i < n_agents; ++i)
+    for (int a = 0; a < n_actions; ++a)
+      rows[i][a] = std::round(static_cast<double>(q[i * n_actions + a]) * 1e4) / 1e4;
 }
 
 namespace {
@@ -66,11 +76,13 @@ std::string to_json_line(const EpisodeRecord& r) {
   j["goals"] = cells_to_json(r.goals);
   json steps = json::array();
   for (const StepRecord& s : r.steps) {
-    steps.push_back({{"actions", s.actions},
-                     {"agents", cells_to_json(s.agents)},
-                     {"collected", s.collected},
-                     {"collisions", s.collisions},
-                     {"reward", s.reward}});
+    json step = {{"actions", s.actions},
+                 {"agents", cells_to_json(s.agents)},
+                 {"collected", s.collected},
+                 {"collisions", s.collisions},
+                 {"reward", s.reward}};
+    if (!s.q.empty()) step["q"] = s.q;
+    steps.push_back(std::move(step));
   }
   j["steps"] = std::move(steps);
   j["terminated"] = r.terminated;
@@ -103,6 +115,17 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
       if (step.actions.size() != r.agents.size() || step.agents.size() != r.agents.size())
         throw std::invalid_argument("a step has " + std::to_string(step.actions.size()) +
                                     " actions for " + std::to_string(r.agents.size()) + " agents");
+      if (auto q = s.find("q"); q != s.end()) {  // optional: only learners' episodes have it
+        step.q = q->get<std::vector<std::vector<double>>>();
+        if (step.q.size() != r.agents.size())
+          throw std::invalid_argument("a step's 'q' has " + std::to_string(step.q.size()) +
+                                      " rows for " + std::to_string(r.agents.size()) + " agents");
+        for (const auto& row : step.q)
+          if (row.size() != static_cast<size_t>(kNumActions))
+            throw std::invalid_argument("a step's 'q' row has " + std::to_string(row.size()) +
+                                        " values, expected one per action (" +
+                                        std::to_string(kNumActions) + ")");
+      }
       r.steps.push_back(std::move(step));
     }
     r.terminated = field(j, "terminated").get<bool>();

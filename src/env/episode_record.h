@@ -1,8 +1,9 @@
 // Episode records (DESIGN §2): one JSON object per episode, one episode per line of a .jsonl
 // file, holding the map, the start positions and every step's actions, resulting positions,
 // collected goal ids, colliding agent ids and reward, and the scenario's field-of-view side
-// (optional key "fov", for the replays' field-of-view overlay). Replays, the viewer and
-// independent checks read them.
+// (optional key "fov", for the replays' field-of-view overlay), and, for episodes a learner
+// played, each agent's Q-values for the action it chose from (optional key "q"). Replays, the
+// viewer and independent checks read them.
 #pragma once
 
 #include <cstdint>
@@ -20,6 +21,9 @@ struct StepRecord {
   std::vector<int> collected;
   std::vector<int> collisions;
   double reward = 0.0;
+  // Optional: per agent, the Q-values (the ensemble mean, one per action) the agent chose this
+  // step's action from; empty where nobody recorded them (random or planner episodes).
+  std::vector<std::vector<double>> q;
 };
 
 struct EpisodeRecord {
@@ -40,6 +44,9 @@ class EpisodeRecorder {
  public:
   void start(const GapEnv& env);
   void add_step(const GapEnv& env, const StepResult& result);
+  // Sets the Q-values of the step added last: `q` holds n_agents rows of n_actions floats. Values
+  // are rounded to 1e-4, enough to read and compare them, so records stay small.
+  void set_last_q(const float* q, int n_agents, int n_actions);
   const EpisodeRecord& record() const { return record_; }
 
  private:

@@ -77,6 +77,8 @@ std::vector<EpisodeStats> EpisodeRunner::run_round(QLearner& learner, double eps
         obs_from_pool(out, spec, last_actions, learner.features(), learner.device());
     const torch::Tensor q = learner.agent()->forward(obs, 1, h).mean(0);  // [B*n, A]
     const torch::Tensor greedy = q.argmax(-1).to(torch::kCPU, torch::kInt32).contiguous();
+    torch::Tensor q_cpu;  // for the records: what each agent chose from
+    if (records) q_cpu = q.to(torch::kCPU, torch::kFloat32).contiguous();
     const int32_t* g = greedy.data_ptr<int32_t>();
     for (int a = 0; a < B * n; ++a) {
       actions[a] = (epsilon > 0 && rng.uniform01() < epsilon)
@@ -106,6 +108,7 @@ std::vector<EpisodeStats> EpisodeRunner::run_round(QLearner& learner, double eps
         r.reward = out.reward[j];
         r.terminated = out.terminated[j];
         recorders[j].add_step(env, r);
+        recorders[j].set_last_q(q_cpu.data_ptr<float>() + static_cast<size_t>(j) * n * A, n, A);
       }
       if (out.terminated[j] || out.truncated[j]) {
         s.success = out.terminated[j] != 0;

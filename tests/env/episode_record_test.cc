@@ -68,6 +68,7 @@ void expect_equal_records(const EpisodeRecord& a, const EpisodeRecord& b) {
     EXPECT_EQ(a.steps[t].collected, b.steps[t].collected) << t;
     EXPECT_EQ(a.steps[t].collisions, b.steps[t].collisions) << t;
     EXPECT_EQ(a.steps[t].reward, b.steps[t].reward) << t;
+    EXPECT_EQ(a.steps[t].q, b.steps[t].q) << t;
   }
 }
 
@@ -89,6 +90,34 @@ TEST(EpisodeRecord, JsonRoundTrip) {
   EXPECT_EQ(j["fov"].get<int>(), 11);  // the scenario's view, for the replays' overlay
   for (const char* key : {"actions", "agents", "collected", "collisions", "reward"})
     EXPECT_TRUE(j["steps"][0].contains(key)) << key;
+}
+
+// Q-values set on a step are rounded to 1e-4, survive the JSON round trip, and appear as the
+// step's optional "q" key; steps without them have no "q".
+TEST(EpisodeRecord, QValuesRoundTrip) {
+  ScenarioConfig c = crowded();
+  c.n_agents = 2;
+  GapEnv env(c);
+  env.reset(9);
+  EpisodeRecorder rec;
+  rec.start(env);
+  EXPECT_THROW(rec.set_last_q(nullptr, 2, kNumActions), std::logic_error);  // no step yet
+  const std::vector<int32_t> stay(2, 0);
+  rec.add_step(env, env.step(stay.data()));
+  const float q[2 * kNumActions] = {1.23456f, -0.5f, 0.0f, 2.0f,  -3.00004f,
+                                    10.0f,    0.25f, 0.1f, -7.5f, 0.33333f};
+  rec.set_last_q(q, 2, kNumActions);
+  rec.add_step(env, env.step(stay.data()));  // a step without Q-values
+  const EpisodeRecord& r = rec.record();
+  ASSERT_EQ(r.steps[0].q.size(), 2u);
+  EXPECT_EQ(r.steps[0].q[0], (std::vector<double>{1.2346, -0.5, 0.0, 2.0, -3.0}));
+  EXPECT_EQ(r.steps[0].q[1], (std::vector<double>{10.0, 0.25, 0.1, -7.5, 0.3333}));
+  EXPECT_TRUE(r.steps[1].q.empty());
+  const std::string line = to_json_line(r);
+  const nlohmann::json j = nlohmann::json::parse(line);
+  EXPECT_EQ(j["steps"][0]["q"][1][4].get<double>(), 0.3333);
+  EXPECT_FALSE(j["steps"][1].contains("q"));
+  expect_equal_records(r, parse_json_line(line, "mem"));
 }
 
 // A hand-made record, written out as text, parses to the expected fields.
@@ -133,6 +162,14 @@ TEST(EpisodeRecord, MalformedLinesNameWhereAndWhat) {
       R"({"seed":1,"rows":1,"cols":2,"grid":[".."],"agents":[[0,0]],"goals":[[0,1]],"steps":[],)";
   EXPECT_TRUE(contains(msg(base + R"("terminated":false})"), "no error"));
   EXPECT_TRUE(contains(msg(base), "file.jsonl:9"));  // cut short
+  const std::string one_step =
+      R"({"seed":1,"rows":1,"cols":2,"grid":[".."],"agents":[[0,0]],"goals":[[0,1]],)"
+      R"("terminated":false,"steps":[{"actions":[0],"agents":[[0,0]],"collected":[],)"
+      R"("collisions":[],"reward":-1,)";
+  EXPECT_TRUE(contains(msg(one_step + R"("q":[[1,2,3,4,5]]}]})"), "no error"));
+  EXPECT_TRUE(contains(msg(one_step + R"("q":[[1,2,3,4,5],[1,2,3,4,5]]}]})"),
+                       "'q' has 2 rows for 1 agents"));
+  EXPECT_TRUE(contains(msg(one_step + R"("q":[[1,2,3]]}]})"), "'q' row has 3 values"));
   EXPECT_TRUE(contains(msg(R"({"seed":1})"), "missing key 'grid'"));
   EXPECT_TRUE(
       contains(msg(R"({"seed":1,"rows":2,"cols":2,"grid":[".."],"agents":[],"goals":[],"steps":[],)"

@@ -15,6 +15,7 @@
 #include "env/gap_env.h"
 #include "env/grid.h"
 #include "learn/episode_buffer.h"
+#include "learn/obs_tensors.h"
 #include "learn/q_learner.h"
 #include "run/episode_runner.h"
 
@@ -101,6 +102,47 @@ TEST(EpisodeRunner, BufferHoldsEachEpisodeAsTheEnvPlayedIt) {
   // The rounds cover both endings.
   EXPECT_GT(terminated_episodes, 0);
   EXPECT_GT(truncated_episodes, 0);
+}
+
+// Each recorded step carries every agent's Q-values (the ensemble mean) that its action was
+// chosen from: they match the agent network run over the whole buffered episode at once, and in
+// a greedy round each agent's action is the argmax of its row.
+TEST(EpisodeRunner, RecordsTheQValuesEachActionWasChosenFrom) {
+  const RunConfig config = small_config();
+  const EnvSpec spec = make_spec(config.env);
+  QLearner learner(config, spec, torch::kCPU, 0);
+  constexpr int kEnvs = 3;
+  EpisodeRunner runner(config.env, kEnvs, /*num_threads=*/1, /*seed=*/11);
+  EpisodeBuffer buffer(spec, 16);
+  Rng rng(5);
+  std::vector<EpisodeRecord> records;
+  runner.run_round(learner, /*epsilon=*/0.0, rng, &buffer, &records);
+  ASSERT_EQ(records.size(), static_cast<size_t>(kEnvs));
+  const int n = spec.n_agents, A = spec.n_actions;
+  torch::NoGradGuard no_grad;
+  int checked = 0;
+  for (int j = 0; j < kEnvs; ++j) {
+    const EpisodeRecord& rec = records[j];
+    const int64_t L = static_cast<int64_t>(rec.steps.size());
+    const EpisodeBatch e = buffer.gather({j});
+    const ObsBatch obs = obs_from_batch(e, learner.features());  // rows (L+1, 1, n)
+    torch::Tensor h = learner.agent()->initial_hidden(n);
+    const torch::Tensor q = learner.agent()->forward(obs, L + 1, h).mean(0);  // [(L+1)*n, A]
+    for (int64_t t = 0; t < L; ++t) {
+      ASSERT_EQ(rec.steps[t].q.size(), static_cast<size_t>(n)) << "step " << t;
+      for (int i = 0; i < n; ++i) {
+        const std::vector<double>& row = rec.steps[t].q[i];
+        ASSERT_EQ(row.size(), static_cast<size_t>(A));
+        for (int a = 0; a < A; ++a)
+          EXPECT_NEAR(row[a], q[t * n + i][a].item<double>(), 1e-4)
+              << "env " << j << " step " << t << " agent " << i << " action " << a;
+        const int chosen = rec.steps[t].actions[i];
+        for (int a = 0; a < A; ++a) EXPECT_GE(row[chosen], row[a]) << "step " << t;
+        ++checked;
+      }
+    }
+  }
+  EXPECT_GT(checked, 0);
 }
 
 }  // namespace

@@ -13,7 +13,14 @@ the environment's record format, DESIGN §2) and prints one JSON object.
   `start_distance_rank` counts the episodes by the remaining goal's rank among all the
   episode's goals by path distance to the nearest agent at the start (1 = the farthest), and
   `isolation_rank` by its rank by path distance to the nearest other goal (1 = the most
-  isolated); a rank is 1 + the number of goals strictly farther / more isolated.
+  isolated); a rank is 1 + the number of goals strictly farther / more isolated;
+- `last_goal_phase`, over every episode's steps taken while exactly one goal is left, split by
+  the episode's outcome (`solved`, `failed`) and by whether the goal lies inside the field of
+  view (the record's `fov`, 11 where it has none) of the agent nearest to it by path (the
+  lowest id on a tie) at the step's start (`in_view`, `out_of_view`): `steps`, and for that
+  agent `shortest_path_move_rate` (the fraction of steps after which it is one path cell
+  closer), `path_distance` and `manhattan_distance` (means at the step's start). A path
+  distance well above the Manhattan one means the way to the goal detours around walls.
 
 An unsolved episode always runs to the scenario's episode_limit, so its number of steps is the
 limit; no scenario is needed.
@@ -46,9 +53,34 @@ def counts(values):
     return {str(k): v for k, v in sorted(collections.Counter(values).items())}
 
 
+def last_goal_steps(record, goals, steps, collected_at):
+    """(outcome, view, moved closer, path distance, Manhattan distance) per step taken while
+    exactly one goal is left, for the agent nearest to it by path at the step's start."""
+    radius = record.get("fov", 11) // 2
+    outcome = "solved" if len(collected_at) == len(goals) else "failed"
+    out, fields = [], {}
+    positions = record["agents"]
+    for t, step in enumerate(steps, 1):  # positions: where the agents start step t
+        left = [g for g in range(len(goals)) if collected_at.get(g, t) >= t]
+        if len(left) == 1:
+            g = left[0]
+            if g not in fields:
+                fields[g] = path_distances(record["grid"], tuple(goals[g]))
+            dist = fields[g]
+            here = [dist.get(tuple(a), float("inf")) for a in positions]
+            i = min(range(len(positions)), key=lambda a: (here[a], a))
+            (r, c), (gr, gc) = positions[i], goals[g]
+            view = "in_view" if abs(gr - r) <= radius and abs(gc - c) <= radius else "out_of_view"
+            closer = dist.get(tuple(step["agents"][i]), float("inf")) == here[i] - 1
+            out.append((outcome, view, closer, here[i], abs(gr - r) + abs(gc - c)))
+        positions = step["agents"]
+    return out
+
+
 def analyse(lines):
     goals_left = []  # per unsolved episode
     one_left = []
+    phase = []  # last_goal_steps of every episode
     episodes = successes = 0
     for number, line in enumerate(lines, 1):
         if not line.strip():
@@ -64,6 +96,7 @@ def analyse(lines):
             for g in step["collected"]:
                 collected_at[g] = t
         left = [g for g in range(len(goals)) if g not in collected_at]
+        phase += last_goal_steps(record, goals, steps, collected_at)
         if not left:
             successes += 1
             continue
@@ -99,6 +132,20 @@ def analyse(lines):
             "start_distance_rank": counts(o[4] for o in one_left),
             "isolation_rank": counts(o[5] for o in one_left),
         }
+    if phase:
+        summary["last_goal_phase"] = {}
+        for outcome in ("solved", "failed"):
+            for view in ("in_view", "out_of_view"):
+                rows = [p for p in phase if p[0] == outcome and p[1] == view]
+                if not rows:
+                    continue
+                n = len(rows)
+                summary["last_goal_phase"].setdefault(outcome, {})[view] = {
+                    "steps": n,
+                    "shortest_path_move_rate": sum(p[2] for p in rows) / n,
+                    "path_distance": sum(p[3] for p in rows) / n,
+                    "manhattan_distance": sum(p[4] for p in rows) / n,
+                }
     return summary
 
 

@@ -83,6 +83,39 @@ class Failures(unittest.TestCase):
         self.assertEqual(one["start_distance_rank"], {"1": 2, "2": 1})
         self.assertEqual(one["isolation_rank"], {"1": 2, "2": 1})
 
+    def test_last_goal_phase(self):
+        # With a 3x3 view (radius 1). Failed: goal 1 at (3, 1) left after step 1; the agent
+        # starts steps 2, 3, 4 at (1, 2), (1, 2), (1, 3): path 3, 3, 4 (Manhattan 3, 3, 4), all
+        # out of view; only step 4 ((1, 3) -> (1, 2)) brings it closer: rate 1/3.
+        failed = record([[1, 2], [3, 1]], [(1, 2), (1, 2), (1, 3), (1, 2)], {1: [0]})
+        # Solved: it walks (1, 2) -> (1, 1) -> (2, 1) -> (3, 1), path 3, 2, 1 at the starts of
+        # steps 2-4, each step one closer; only at (2, 1) is the goal in view.
+        solved = record([[1, 2], [3, 1]], [(1, 2), (1, 1), (2, 1), (3, 1)], {1: [0], 4: [1]})
+        # A second agent farther from the last goal is not the one followed: it stays at (1, 5)
+        # (path 6 to (3, 1)) while agent 0 walks as in `solved`.
+        two = record([[1, 2], [3, 1]], [(1, 2), (1, 1), (2, 1), (3, 1)], {1: [0], 4: [1]})
+        two["agents"].append([1, 5])
+        for s in two["steps"]:
+            s["agents"].append([1, 5])
+            s["actions"].append(0)
+        for e in (failed, solved, two):
+            e["fov"] = 3
+        out = run([json.dumps(e) for e in (failed, solved, two)])
+        self.assertEqual(out.returncode, 0, out.stderr)
+        phase = json.loads(out.stdout)["last_goal_phase"]
+        self.assertEqual(set(phase), {"solved", "failed"})
+        f = phase["failed"]["out_of_view"]
+        self.assertEqual(f["steps"], 3)
+        self.assertAlmostEqual(f["shortest_path_move_rate"], 1 / 3)
+        self.assertAlmostEqual(f["path_distance"], 10 / 3)
+        self.assertAlmostEqual(f["manhattan_distance"], 10 / 3)
+        self.assertNotIn("in_view", phase["failed"])
+        so, si = phase["solved"]["out_of_view"], phase["solved"]["in_view"]
+        self.assertEqual((so["steps"], si["steps"]), (4, 2))  # two episodes each
+        self.assertEqual((so["shortest_path_move_rate"], si["shortest_path_move_rate"]), (1, 1))
+        self.assertAlmostEqual(so["path_distance"], 2.5)  # 3 and 2, twice
+        self.assertAlmostEqual(si["manhattan_distance"], 1.0)
+
     def test_a_bad_line_is_named(self):
         good = json.dumps(record([[1, 2]], [(1, 2)], {1: [0]}))
         out = run([good, '{"grid": ["#"]'])

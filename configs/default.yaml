@@ -14,6 +14,7 @@ ensemble_subset: 2        # M: members drawn per agent for the in-target minimis
 rnn_hidden_dim: 64        # per-member FC and GRU width
 obs_agent_id: false       # append a one-hot agent id to the observation
 obs_last_action: false    # append the one-hot previous action
+agent_map_goals: false    # attention/fc: draw the local goals as a third channel of the local-map CNN's input (not in the paper)
 
 # Mixer (DESIGN §3)
 mixer: qmix               # qmix | vdn | qplex

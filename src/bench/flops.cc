@@ -27,8 +27,8 @@ PerRow agent_flops(const RunConfig& c, const EnvSpec& s) {
     shared = s.local_map_size() + s.local_goals_size() + s.goal_dist_size() + E;
     shared_is_data = true;
   } else {
-    f.on_data += 2.0 * 16 * side * side * 2 * 9;           // conv 3x3, 2 -> 16 channels
-    f.on_activations += 2.0 * (16 * side * side + E) * d;  // FC to e_lm
+    f.on_data += 2.0 * 16 * side * side * (c.agent_map_goals ? 3 : 2) * 9;  // conv 3x3 -> 16
+    f.on_activations += 2.0 * (16 * side * side + E) * d;                   // FC to e_lm
     shared = d;
     if (c.agent == "attention") {
       // The heads' member input layer is folded into the values (nn/embedders.h), so the values

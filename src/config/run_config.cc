@@ -83,6 +83,7 @@ const std::vector<Field>& fields() {
       field("rnn_hidden_dim", &RunConfig::rnn_hidden_dim),
       field("obs_agent_id", &RunConfig::obs_agent_id),
       field("obs_last_action", &RunConfig::obs_last_action),
+      field("agent_map_goals", &RunConfig::agent_map_goals),
       field("mixer", &RunConfig::mixer),
       field("state_parts", &RunConfig::state_parts),
       field("mixing_embed_dim", &RunConfig::mixing_embed_dim),
@@ -360,6 +361,9 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
     fail("ensemble_subset", std::to_string(c.ensemble_subset),
          "an integer in [1, ensemble_size = " + std::to_string(c.ensemble_size) + "]");
   positive("rnn_hidden_dim", c.rnn_hidden_dim);
+  if (c.agent_map_goals && c.agent == "rnn")
+    fail("agent_map_goals", "true",
+         "false for agent = rnn (it has no local-map CNN; the goals are in its flat input)");
   positive("mixing_embed_dim", c.mixing_embed_dim);
   positive("hypernet_embed", c.hypernet_embed);
   positive("qplex_num_kernel", c.qplex_num_kernel);

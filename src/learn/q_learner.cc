@@ -16,6 +16,7 @@ AgentNetOptions agent_net_options(const RunConfig& c, const EnvSpec& s) {
   o.goal_dist_dim = s.goal_dist_size();
   o.extra_dim = obs_features(c, s).extra_dim();
   o.embed_dim = c.embed_dim;
+  o.map_goals = c.agent_map_goals;
   o.members = c.ensemble_size;
   o.hidden_dim = c.rnn_hidden_dim;
   o.n_actions = s.n_actions;

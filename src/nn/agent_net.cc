@@ -43,6 +43,7 @@ AgentNetImpl::AgentNetImpl(const AgentNetOptions& o) : options_(o) {
   e.goal_dist_dim = o.goal_dist_dim;
   e.extra_dim = o.extra_dim;
   e.embed_dim = o.embed_dim;
+  e.map_goals = o.map_goals;
   e.members = o.members;
   embedder_ = register_module("embedder", make_embedder(o.kind, e));
   EnsembleHeadOptions h;

@@ -20,7 +20,8 @@ struct AgentNetOptions {
   int64_t goal_dist_dim = 8;
   int64_t extra_dim = 0;
   int64_t embed_dim = 64;
-  int64_t members = 1;  // N
+  bool map_goals = false;  // EmbedderOptions::map_goals
+  int64_t members = 1;     // N
   int64_t hidden_dim = 64;
   int64_t n_actions = 5;
 };

@@ -12,16 +12,44 @@ int64_t conv_side(int64_t fov) { return (fov - 3) / 2 + 1; }
 constexpr int64_t kConvChannels = 16;
 }  // namespace
 
-LocalMapEncoderImpl::LocalMapEncoderImpl(const EmbedderOptions& o) {
+void local_goal_cells(const ObsBatch& obs, int64_t fov, torch::Tensor& index,
+                      torch::Tensor& valid) {
+  const int64_t F = fov, R = F / 2;
+  const int64_t L = obs.rows() > 0 ? obs.goal_count.max().item<int64_t>() : 0;
+  const torch::Tensor goals = obs.local_goals.narrow(1, 0, L);
+  const torch::Tensor cell = torch::round(goals * static_cast<double>(R)).to(torch::kLong) + R;
+  valid = torch::arange(L, obs.goal_count.options()).unsqueeze(0) < obs.goal_count.unsqueeze(1);
+  index = torch::where(valid, cell.select(2, 0) * F + cell.select(2, 1),
+                       torch::zeros_like(valid, torch::kLong));
+}
+
+torch::Tensor local_goal_plane(const ObsBatch& obs, int64_t fov) {
+  torch::Tensor index, valid;
+  local_goal_cells(obs, fov, index, valid);
+  // Padding rows point at cell 0 with weight 0, so counting (not setting) keeps them out.
+  return torch::zeros({obs.rows(), fov * fov}, index.options())
+      .scatter_add_(1, index, valid.to(torch::kLong))
+      .gt(0);
+}
+
+LocalMapEncoderImpl::LocalMapEncoderImpl(const EmbedderOptions& o)
+    : fov_(o.fov), map_goals_(o.map_goals) {
   conv_ = register_module(
-      "conv", torch::nn::Conv2d(torch::nn::Conv2dOptions(2, kConvChannels, 3).stride(2)));
+      "conv",
+      torch::nn::Conv2d(torch::nn::Conv2dOptions(map_goals_ ? 3 : 2, kConvChannels, 3).stride(2)));
   const int64_t side = conv_side(o.fov);
   fc_ = register_module("fc",
                         torch::nn::Linear(kConvChannels * side * side + o.extra_dim, o.embed_dim));
 }
 
 torch::Tensor LocalMapEncoderImpl::forward(const ObsBatch& obs) {
-  torch::Tensor x = torch::relu(conv_->forward(obs.local_map)).flatten(1);
+  torch::Tensor map = obs.local_map;
+  if (map_goals_) {
+    const torch::Tensor goals =
+        local_goal_plane(obs, fov_).to(map.dtype()).view({obs.rows(), 1, fov_, fov_});
+    map = torch::cat({map, goals}, 1);
+  }
+  torch::Tensor x = torch::relu(conv_->forward(map)).flatten(1);
   if (obs.extra.defined()) x = torch::cat({x, obs.extra}, 1);
   return torch::relu(fc_->forward(x));
 }
@@ -46,27 +74,6 @@ AttentionEmbedderImpl::AttentionEmbedderImpl(const EmbedderOptions& o) : options
       acc[y * F + x][1] = static_cast<float>(x - R) / static_cast<float>(R);
     }
   offsets_ = register_buffer("offsets", offsets);
-}
-
-void AttentionEmbedderImpl::goal_token_index(const ObsBatch& obs, torch::Tensor& index,
-                                             torch::Tensor& valid) const {
-  const int64_t F = options_.fov, R = F / 2;
-  const int64_t L = obs.rows() > 0 ? obs.goal_count.max().item<int64_t>() : 0;
-  const torch::Tensor goals = obs.local_goals.narrow(1, 0, L);
-  const torch::Tensor cell = torch::round(goals * static_cast<double>(R)).to(torch::kLong) + R;
-  valid = torch::arange(L, obs.goal_count.options()).unsqueeze(0) < obs.goal_count.unsqueeze(1);
-  index = torch::where(valid, cell.select(2, 0) * F + cell.select(2, 1),
-                       torch::zeros_like(valid, torch::kLong));
-}
-
-torch::Tensor AttentionEmbedderImpl::goal_token_mask(const ObsBatch& obs) const {
-  torch::Tensor index, valid;
-  goal_token_index(obs, index, valid);
-  const int64_t T = options_.fov * options_.fov;
-  // Padding rows point at cell 0 with weight 0, so counting (not setting) keeps them out.
-  return torch::zeros({obs.rows(), T}, index.options())
-      .scatter_add_(1, index, valid.to(torch::kLong))
-      .gt(0);
 }
 
 Embedding AttentionEmbedderImpl::forward(const ObsBatch& obs) { return embed(obs, {}); }

@@ -28,7 +28,11 @@ struct EmbedderOptions {
   int64_t goal_dist_dim = 8;  // EnvSpec::goal_dist_size(): 8 sectors + optional extras
   int64_t extra_dim = 0;      // one-hot id / last action width
   int64_t embed_dim = 64;     // d
-  int64_t members = 1;        // N (= attention heads)
+  // The local-map CNN also reads the local goals, drawn as a third channel (1 at each shown
+  // goal's cell), so that walls and goals meet in one layer (not in the paper, whose local map
+  // holds obstacles and agents and whose goals enter only as attention tokens).
+  bool map_goals = false;
+  int64_t members = 1;  // N (= attention heads)
 };
 
 class EmbedderImpl : public torch::nn::Module {
@@ -44,14 +48,23 @@ class EmbedderImpl : public torch::nn::Module {
   virtual int64_t member_dim() const = 0;
 };
 
+// FOV cell index (y * fov + x) of each local-goal row, [M, L] int64 with L = the batch's largest
+// goal count; rows past a row's count hold 0 and are false in `valid` [M, L].
+void local_goal_cells(const ObsBatch& obs, int64_t fov, torch::Tensor& index, torch::Tensor& valid);
+// [M, fov*fov] true where the row has a (shown) local goal at that offset of the FOV.
+torch::Tensor local_goal_plane(const ObsBatch& obs, int64_t fov);
+
 // The local-map CNN shared by the attention and fc embedders: conv 3x3 stride 2 (2 -> 16
-// channels), ReLU, FC to d (with the extra features appended), ReLU.
+// channels; 3 -> 16 with map_goals, the goal plane as the third channel), ReLU, FC to d (with the
+// extra features appended), ReLU.
 class LocalMapEncoderImpl : public torch::nn::Module {
  public:
   explicit LocalMapEncoderImpl(const EmbedderOptions& options);
   torch::Tensor forward(const ObsBatch& obs);
 
  private:
+  int64_t fov_ = 11;
+  bool map_goals_ = false;
   torch::nn::Conv2d conv_{nullptr};
   torch::nn::Linear fc_{nullptr};
 };
@@ -68,11 +81,13 @@ class AttentionEmbedderImpl : public EmbedderImpl {
   int64_t shared_dim() const override { return options_.embed_dim; }
   int64_t member_dim() const override { return options_.embed_dim; }
 
-  // FOV cell index (y * fov + x) of each local-goal row, [M, L] int64 with L = the batch's
-  // largest goal count; rows past a row's count hold 0 and are false in `valid` [M, L].
-  void goal_token_index(const ObsBatch& obs, torch::Tensor& index, torch::Tensor& valid) const;
-  // [M, fov*fov] true where the row has a (shown) local goal at that offset of the FOV.
-  torch::Tensor goal_token_mask(const ObsBatch& obs) const;
+  // local_goal_cells and local_goal_plane with this embedder's FOV.
+  void goal_token_index(const ObsBatch& obs, torch::Tensor& index, torch::Tensor& valid) const {
+    local_goal_cells(obs, options_.fov, index, valid);
+  }
+  torch::Tensor goal_token_mask(const ObsBatch& obs) const {
+    return local_goal_plane(obs, options_.fov);
+  }
 
  private:
   EmbedderOptions options_;

@@ -115,6 +115,47 @@ TEST(AgentNet, GoalTokenMaskMarksExactlyTheShownGoalCells) {
   EXPECT_TRUE(torch::equal(mask, want)) << torch::nonzero(mask);
 }
 
+// With map_goals the local-map CNN reads a third channel, 1 at each shown goal's FOV cell: its
+// output equals the layers applied by hand (functional conv2d on the module's weights) to the map
+// with that plane appended, built here cell by cell; goals past goal_count are not drawn. Without
+// it, moving a goal leaves the local-map embedding unchanged.
+TEST(AgentNet, MapGoalsDrawsTheShownGoalsIntoTheLocalMapCnn) {
+  torch::manual_seed(4);
+  EmbedderOptions o = embedder_options(1);
+  o.map_goals = true;
+  LocalMapEncoder encoder(o);
+  auto p = encoder->named_parameters();
+  EXPECT_EQ(p["conv.weight"].sizes(), (std::vector<int64_t>{16, 3, 3, 3}));
+  ObsBatch obs = random_obs(2);
+  obs.goal_count = torch::tensor({2, 0}, torch::kInt64);
+  obs.local_goals.zero_();
+  // Row 0: goals at offsets (-5, -5) and (+1, +2): cells (0, 0) and (6, 7); a junk third row.
+  obs.local_goals[0][0][0] = -5.0f / kR, obs.local_goals[0][0][1] = -5.0f / kR;
+  obs.local_goals[0][1][0] = 1.0f / kR, obs.local_goals[0][1][1] = 2.0f / kR;
+  obs.local_goals[0][2][0] = 3.0f / kR, obs.local_goals[0][2][1] = 3.0f / kR;
+  obs.local_goals[1].fill_(0.4f);  // row 1 shows no goal
+  torch::Tensor plane = torch::zeros({2, 1, kFov, kFov});
+  plane[0][0][0][0] = 1.0f;
+  plane[0][0][6][7] = 1.0f;
+  const torch::Tensor got = encoder->forward(obs);
+  torch::NoGradGuard no_grad;
+  namespace F = torch::nn::functional;
+  const torch::Tensor x =
+      torch::relu(F::conv2d(torch::cat({obs.local_map, plane}, 1), p["conv.weight"],
+                            F::Conv2dFuncOptions().bias(p["conv.bias"]).stride(2)));
+  const torch::Tensor want =
+      torch::relu(torch::matmul(x.flatten(1), p["fc.weight"].t()) + p["fc.bias"]);
+  EXPECT_TRUE(torch::allclose(got, want, 1e-5, 1e-6));
+
+  LocalMapEncoder plain(embedder_options(1));
+  EXPECT_EQ(plain->named_parameters()["conv.weight"].sizes(), (std::vector<int64_t>{16, 2, 3, 3}));
+  ObsBatch moved = obs;
+  moved.local_goals = obs.local_goals.clone();
+  moved.local_goals[0][1][1] = -2.0f / kR;
+  EXPECT_TRUE(torch::equal(plain->forward(obs), plain->forward(moved)));
+  EXPECT_FALSE(torch::allclose(encoder->forward(obs), encoder->forward(moved)));
+}
+
 // The attention embedder against a naive reference: for each row and head h,
 // q = W_q^h e_lm, tokens = [relu(goal_token(g_1)), ..., relu(goal_token(g_l)), e_gd],
 // e_goal^h = sum_j softmax_j(q . (W_k^h tok_j) / sqrt(d)) W_v^h tok_j (paper eq. 4).

@@ -225,6 +225,9 @@ TEST(RunConfig, BadValuesNameTheKey) {
   msg = set_error("areq", {"td_lambda=1.5"});
   EXPECT_TRUE(contains(msg, "td_lambda"));
   EXPECT_TRUE(contains(msg, "1.5"));
+  msg = set_error("qmix_rnn", {"agent_map_goals=true"});  // the rnn agent has no local-map CNN
+  EXPECT_TRUE(contains(msg, "agent_map_goals"));
+  EXPECT_TRUE(contains(msg, "rnn"));
   msg = set_error("areq", {"agent=transformer"});
   EXPECT_TRUE(contains(msg, "agent"));
   msg = set_error("areq", {"state_parts=[]"});  // qmix needs a state
@@ -296,6 +299,7 @@ void expect_same(const RunConfig& a, const RunConfig& b) {
   EXPECT_EQ(a.rnn_hidden_dim, b.rnn_hidden_dim);
   EXPECT_EQ(a.obs_agent_id, b.obs_agent_id);
   EXPECT_EQ(a.obs_last_action, b.obs_last_action);
+  EXPECT_EQ(a.agent_map_goals, b.agent_map_goals);
   EXPECT_EQ(a.mixer, b.mixer);
   EXPECT_EQ(a.state_parts, b.state_parts);
   EXPECT_EQ(a.mixing_embed_dim, b.mixing_embed_dim);
@@ -353,11 +357,17 @@ void expect_same(const RunConfig& a, const RunConfig& b) {
 TEST(RunConfig, ResolvedYamlRoundTripIsExact) {
   for (const std::string preset : {"areq", "vdn_rnn", "areq_wo_sgeo", "qplex"}) {
     SCOPED_TRACE(preset);
-    const RunConfig c =
-        load(preset, "small",
-             {"lr=0.00012345678901234567", "gamma=0.98765432109876543", "seed=18446744073709551615",
-              "env.n_goals=6", "env.density=[0.1, 0.35]", "double_q=true", "td_lambda=0.6",
-              "results_dir=some dir/x", "t_max=123456789012"});
+    std::vector<std::string> overrides = {"lr=0.00012345678901234567",
+                                          "gamma=0.98765432109876543",
+                                          "seed=18446744073709551615",
+                                          "env.n_goals=6",
+                                          "env.density=[0.1, 0.35]",
+                                          "double_q=true",
+                                          "td_lambda=0.6",
+                                          "results_dir=some dir/x",
+                                          "t_max=123456789012"};
+    if (preset != "vdn_rnn") overrides.push_back("agent_map_goals=true");  // needs a CNN agent
+    const RunConfig c = load(preset, "small", overrides);
     ASSERT_EQ(c.seed, 18446744073709551615ULL);
     const std::string text = run_config_to_yaml(c);
     const std::string path = ::testing::TempDir() + "areq_roundtrip_" + preset + ".yaml";

@@ -20,7 +20,10 @@ the environment's record format, DESIGN §2) and prints one JSON object.
   lowest id on a tie) at the step's start (`in_view`, `out_of_view`): `steps`, and for that
   agent `shortest_path_move_rate` (the fraction of steps after which it is one path cell
   closer), `path_distance` and `manhattan_distance` (means at the step's start). A path
-  distance well above the Manhattan one means the way to the goal detours around walls.
+  distance well above the Manhattan one means the way to the goal detours around walls;
+- `last_goal_in_view_by_detour`: the same steps where the goal is in that agent's view, solved
+  and failed episodes together, grouped by the detour, path distance - Manhattan distance (even
+  on a 4-connected grid: "0", "2", "4-6", "8+"): `steps` and `shortest_path_move_rate`.
 
 An unsolved episode always runs to the scenario's episode_limit, so its number of steps is the
 limit; no scenario is needed.
@@ -146,6 +149,17 @@ def analyse(lines):
                     "path_distance": sum(p[3] for p in rows) / n,
                     "manhattan_distance": sum(p[4] for p in rows) / n,
                 }
+        detour = {}
+        for p in phase:
+            if p[1] != "in_view":
+                continue
+            extra = p[3] - p[4]
+            key = "0" if extra == 0 else "2" if extra == 2 else "4-6" if extra <= 6 else "8+"
+            steps, closer = detour.get(key, (0, 0))
+            detour[key] = (steps + 1, closer + p[2])
+        summary["last_goal_in_view_by_detour"] = {
+            key: {"steps": detour[key][0], "shortest_path_move_rate": detour[key][1] / detour[key][0]}
+            for key in ("0", "2", "4-6", "8+") if key in detour}
     return summary
 
 

@@ -115,6 +115,22 @@ class Failures(unittest.TestCase):
         self.assertEqual((so["shortest_path_move_rate"], si["shortest_path_move_rate"]), (1, 1))
         self.assertAlmostEqual(so["path_distance"], 2.5)  # 3 and 2, twice
         self.assertAlmostEqual(si["manhattan_distance"], 1.0)
+        # In view only at (2, 1), path 1 = Manhattan 1, in `solved` and `two`: detour 0, 2 steps.
+        self.assertEqual(json.loads(out.stdout)["last_goal_in_view_by_detour"],
+                         {"0": {"steps": 2, "shortest_path_move_rate": 1.0}})
+
+    def test_detour_groups(self):
+        # With the default 11x11 view every cell of the 5x7 map is in view; goal 1 at (3, 3)
+        # lies below the wall block, so paths to it detour around the block. Nobody collects it.
+        e = record([[1, 2], [3, 3]], [(1, 2), (1, 3), (1, 4), (1, 3)], {1: [0]})
+        out = run([json.dumps(e)])
+        self.assertEqual(out.returncode, 0, out.stderr)
+        got = json.loads(out.stdout)["last_goal_in_view_by_detour"]
+        # Starts of steps 2, 3, 4: (1, 2) path 5 / Manhattan 3 (detour 2, moves to (1, 3): path
+        # 6, not closer); (1, 3) path 6 / Manhattan 2 (detour 4, to (1, 4): path 5, closer);
+        # (1, 4) path 5 / Manhattan 3 (detour 2, back to (1, 3): not closer).
+        self.assertEqual(got, {"2": {"steps": 2, "shortest_path_move_rate": 0.0},
+                               "4-6": {"steps": 1, "shortest_path_move_rate": 1.0}})
 
     def test_a_bad_line_is_named(self):
         good = json.dumps(record([[1, 2]], [(1, 2)], {1: [0]}))

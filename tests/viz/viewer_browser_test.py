@@ -301,7 +301,8 @@ EPISODE_A = {
         step([4, 3], [[2, 3], [12, 11]]),
         step([4, 3], [[2, 4], [12, 10]]),
         step([4, 3], [[2, 5], [12, 9]], collected=[0, 2], reward=9.0),
-        step([2, 1], [[3, 5], [12, 9]], collisions=[1], reward=-2.0),
+        dict(step([2, 1], [[3, 5], [12, 9]], collisions=[1], reward=-2.0),
+             q=[[0.1, 0.2, 0.9, 0.0, -0.5], [0.3, 1.25, 0.2, 0.1, 0.0]]),
         step([2, 0], [[4, 5], [12, 9]]),
     ],
     "terminated": False,
@@ -455,6 +456,17 @@ def main():
         below = int(page.eval("viewer.cellRect(10, 0)")["y"] - oy)
         c.check(on.region_differs(off, 0, below, on.width, on.height) == 0,
                 "FOV on: rows 10.. unchanged")
+        page.eval("viewer.setFov(-1)")
+
+        # A step with recorded Q-values shows the selected agent's, the chosen action starred;
+        # a step without them shows none.
+        page.eval("viewer.seek(4)")
+        st = page.eval("viewer.setFov(1)")
+        c.check("Q stay 0.300  up 1.250*  down 0.200  left 0.100  right 0.000" in st["status"],
+                "t=4 agent 1's Q-values, 'up' starred (got %r)" % st["status"])
+        st = page.eval("viewer.seek(3)")
+        c.check("agent 1: action left" in st["status"] and "Q " not in st["status"],
+                "t=3 has no Q-values (got %r)" % st["status"])
         page.eval("viewer.setFov(-1)")
 
         # Keyboard, scrubber, play button, episode selector.

@@ -28,8 +28,8 @@ struct RunConfig {
   int rnn_hidden_dim = 0;
   bool obs_agent_id = false;
   bool obs_last_action = false;
-  bool agent_map_goals =
-      false;  // local goals drawn into the local-map CNN's input (not in the paper)
+  // The local goals drawn into the local-map CNN's input (not in the paper).
+  bool agent_map_goals = false;
 
   // Mixer.
   std::string mixer;

@@ -56,20 +56,19 @@ def counts(values):
     return {str(k): v for k, v in sorted(collections.Counter(values).items())}
 
 
-def last_goal_steps(record, goals, steps, collected_at):
+def last_goal_steps(record, goals, steps, collected_at, field):
     """(outcome, view, moved closer, path distance, Manhattan distance) per step taken while
-    exactly one goal is left, for the agent nearest to it by path at the step's start."""
+    exactly one goal is left, for the agent nearest to it by path at the step's start;
+    field(g) is goal g's path-distance map."""
     radius = record.get("fov", 11) // 2
     outcome = "solved" if len(collected_at) == len(goals) else "failed"
-    out, fields = [], {}
+    out = []
     positions = record["agents"]
     for t, step in enumerate(steps, 1):  # positions: where the agents start step t
         left = [g for g in range(len(goals)) if collected_at.get(g, t) >= t]
         if len(left) == 1:
             g = left[0]
-            if g not in fields:
-                fields[g] = path_distances(record["grid"], tuple(goals[g]))
-            dist = fields[g]
+            dist = field(g)
             here = [dist.get(tuple(a), float("inf")) for a in positions]
             i = min(range(len(positions)), key=lambda a: (here[a], a))
             (r, c), (gr, gc) = positions[i], goals[g]
@@ -99,14 +98,21 @@ def analyse(lines):
             for g in step["collected"]:
                 collected_at[g] = t
         left = [g for g in range(len(goals)) if g not in collected_at]
-        phase += last_goal_steps(record, goals, steps, collected_at)
+        fields = {}  # goal id -> its path-distance map, computed once per record
+
+        def field(g):
+            if g not in fields:
+                fields[g] = path_distances(grid, tuple(goals[g]))
+            return fields[g]
+
+        phase += last_goal_steps(record, goals, steps, collected_at, field)
         if not left:
             successes += 1
             continue
         goals_left.append(len(left))
         if len(left) != 1 or not collected_at:
             continue
-        goal_dist = [path_distances(grid, tuple(g)) for g in goals]
+        goal_dist = [field(g) for g in range(len(goals))]
         dist = goal_dist[left[0]]
         t_last = max(collected_at.values())
         def nearest(t):  # t >= 1: the path distance of the nearest agent after step t

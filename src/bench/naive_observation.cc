@@ -100,6 +100,7 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
     // Local goals (nearest first, ties by goal id) and sector distances, scanning every goal.
     std::vector<std::pair<int, int>> in_view;
     std::vector<double> best(kNumSectors, -1.0);
+    std::vector<int> best_goal(kNumSectors, -1);
     std::vector<int> in_sector(kNumSectors, 0);
     for (int k = 0; k < s.n_goals; ++k) {
       if (collected[k]) continue;
@@ -108,7 +109,10 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
       const double dist = by_path ? double(astar_distance(grid, me, goals[k]))
                                   : std::sqrt(double(dr) * dr + double(dc) * dc);
       const int sec = naive_sector(dr, dc);
-      if (dist >= 0 && (best[sec] < 0 || dist < best[sec])) best[sec] = dist;
+      if (dist >= 0 && (best[sec] < 0 || dist < best[sec])) {
+        best[sec] = dist;
+        best_goal[sec] = k;
+      }
       in_sector[sec] += 1;
       if (std::abs(dr) <= R && std::abs(dc) <= R) in_view.emplace_back(dr * dr + dc * dc, k);
     }
@@ -135,6 +139,22 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
             row.push_back(static_cast<float>(double(agents[j].row - me.row) / unit));
             row.push_back(static_cast<float>(double(agents[j].col - me.col) / unit));
           }
+      if (s.goal_dist_move_hints) {
+        // Per sector, per move up/down/left/right: how much nearer the sector's nearest goal
+        // the move's cell is by A* path length than the agent's cell.
+        const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};
+        for (int sec = 0; sec < kNumSectors; ++sec) {
+          const int k = best_goal[sec];
+          const int here = k < 0 ? -1 : astar_distance(grid, me, goals[k]);
+          for (int a = 0; a < 4; ++a) {
+            const Cell next{me.row + move_dr[a], me.col + move_dc[a]};
+            const bool blocked = !grid.in_bounds(next.row, next.col) || grid.blocked(next);
+            row.push_back(here < 0 || blocked
+                              ? 0.0f
+                              : static_cast<float>(here - astar_distance(grid, next, goals[k])));
+          }
+        }
+      }
       std::copy(row.begin(), row.end(), out.goal_dist + i * s.goal_dist_size());
     }
   }

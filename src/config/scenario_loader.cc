@@ -67,6 +67,7 @@ const std::vector<std::string>& scenario_keys() {
                                                 "goal_dist_metric",
                                                 "goal_dist_counts",
                                                 "teammate_offsets",
+                                                "goal_dist_move_hints",
                                                 "episode_limit",
                                                 "reward_step",
                                                 "reward_goal",
@@ -106,6 +107,8 @@ void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Nod
     c.goal_dist_counts = yaml_bool(v, src, key);
   else if (key == "teammate_offsets")
     c.teammate_offsets = yaml_bool(v, src, key);
+  else if (key == "goal_dist_move_hints")
+    c.goal_dist_move_hints = yaml_bool(v, src, key);
   else if (key == "episode_limit")
     c.episode_limit = as_int(v, src, key);
   else if (key == "reward_step")
@@ -226,6 +229,7 @@ std::string scenario_to_yaml(const ScenarioConfig& c) {
   e << YAML::Key << "goal_dist_metric" << YAML::Value << c.goal_dist_metric;
   e << YAML::Key << "goal_dist_counts" << YAML::Value << c.goal_dist_counts;
   e << YAML::Key << "teammate_offsets" << YAML::Value << c.teammate_offsets;
+  e << YAML::Key << "goal_dist_move_hints" << YAML::Value << c.goal_dist_move_hints;
   e << YAML::Key << "episode_limit" << YAML::Value << c.episode_limit;
   e << YAML::Key << "reward_step" << YAML::Value << shortest_double_text(c.reward_step);
   e << YAML::Key << "reward_goal" << YAML::Value << shortest_double_text(c.reward_goal);

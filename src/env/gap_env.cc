@@ -302,17 +302,17 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
   // squared Euclidean distance or (goal_dist_metric: geodesic) by maze path length.
   goal_scratch_.clear();
   const int32_t* my_paths = nullptr;  // path lengths from this agent's cell to every goal
-  if (goal_dist && goal_dist_geodesic_) {
-    if (!compute_fields_)
-      throw std::logic_error(
-          "write_observations: goal_dist_metric = geodesic needs the distance fields, which "
-          "set_compute_distance_fields(false) turned off");
+  if (goal_dist && (goal_dist_geodesic_ || spec_.goal_dist_move_hints) && !compute_fields_)
+    throw std::logic_error(
+        "write_observations: goal_dist_metric = geodesic and goal_dist_move_hints need the "
+        "distance fields, which set_compute_distance_fields(false) turned off");
+  if (goal_dist && goal_dist_geodesic_)
     my_paths = geodesic_.data() + static_cast<size_t>(grid_.index(me)) * spec_.n_goals;
-  }
   float nearest[kNumSectors];
-  int nearest_key[kNumSectors];  // squared distance or path length; -1: no goal in the sector
-  int in_sector[kNumSectors];    // uncollected goals per sector
-  for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1, in_sector[s] = 0;
+  int nearest_key[kNumSectors];   // squared distance or path length; -1: no goal in the sector
+  int nearest_goal[kNumSectors];  // its goal id (the lowest id among equals)
+  int in_sector[kNumSectors];     // uncollected goals per sector
+  for (int s = 0; s < kNumSectors; ++s) nearest_key[s] = -1, nearest_goal[s] = -1, in_sector[s] = 0;
   for (int k = 0; k < spec_.n_goals; ++k) {
     if (collected_[k]) continue;
     const int dr = goals_[k].row - me.row, dc = goals_[k].col - me.col;
@@ -320,7 +320,10 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
     const int s = sector_of(dr, dc);
     ++in_sector[s];
     const int key = my_paths ? my_paths[k] : d2;  // kUnreachable (-1) never becomes the nearest
-    if (key >= 0 && (nearest_key[s] < 0 || key < nearest_key[s])) nearest_key[s] = key;
+    if (key >= 0 && (nearest_key[s] < 0 || key < nearest_key[s])) {
+      nearest_key[s] = key;
+      nearest_goal[s] = k;
+    }
     if (dr >= -R && dr <= R && dc >= -R && dc <= R) goal_scratch_.emplace_back(d2, k);
   }
   if (goal_dist) {
@@ -342,6 +345,21 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
         if (j == agent) continue;
         *extra++ = static_cast<float>((agents_[j].row - me.row) / unit);
         *extra++ = static_cast<float>((agents_[j].col - me.col) / unit);
+      }
+    }
+    if (spec_.goal_dist_move_hints) {
+      const int here = grid_.index(me);
+      for (int s = 0; s < kNumSectors; ++s) {
+        const int k = nearest_goal[s];
+        const int32_t d_here = k >= 0 ? geodesic(here, k) : kUnreachable;
+        for (int a = 1; a <= kNumMoves; ++a) {
+          const int r = me.row + kActionDr[a], c = me.col + kActionDc[a];
+          // A free neighbour of a reachable cell is reachable, one step nearer or farther (the
+          // grid is bipartite), so the hint is exactly +1 or -1.
+          *extra++ = d_here == kUnreachable || grid_.blocked(r, c)
+                         ? 0.0f
+                         : static_cast<float>(d_here - geodesic(grid_.index(r, c), k));
+        }
       }
     }
   }

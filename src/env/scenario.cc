@@ -80,6 +80,7 @@ EnvSpec make_spec(const ScenarioConfig& c) {
   s.view_radius = c.fov / 2;
   s.goal_dist_counts = c.goal_dist_counts;
   s.teammate_offsets = c.teammate_offsets;
+  s.goal_dist_move_hints = c.goal_dist_move_hints;
   s.max_local_goals = c.max_local_goals;
   s.episode_limit = c.episode_limit;
   return s;

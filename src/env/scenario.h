@@ -37,6 +37,10 @@ struct ScenarioConfig {
   bool goal_dist_counts = false;
   // ... and, per other agent in index order, its offset (drow, dcol) in goal_dist's unit.
   bool teammate_offsets = false;
+  // ... and, per sector and per move (up, down, left, right), +1 when the move shortens the maze
+  // path to the sector's nearest goal, -1 when it lengthens it, 0 when the move is blocked (a wall
+  // or the grid's edge) or the sector has no reachable nearest goal.
+  bool goal_dist_move_hints = false;
   int episode_limit = 50;
   double reward_step = -1.0;
   double reward_goal = 5.0;
@@ -51,6 +55,7 @@ void validate_scenario(const ScenarioConfig& config, const std::string& source =
 
 inline constexpr int kNumActions = 5;  // 0 stay, 1 up, 2 down, 3 left, 4 right
 inline constexpr int kNumSectors = 8;
+inline constexpr int kNumMoves = 4;          // the actions other than stay
 inline constexpr int kLocalMapChannels = 2;  // obstacles, other agents
 inline constexpr int kStateMapChannels = 3;  // obstacles, other agents, goals
 
@@ -66,15 +71,17 @@ struct EnvSpec {
   int n_actions = kNumActions;
   bool goal_dist_counts = false;  // ScenarioConfig's extras, which widen goal_dist
   bool teammate_offsets = false;
+  bool goal_dist_move_hints = false;
 
   int fov_cells() const { return fov * fov; }
   // Per agent.
   int local_map_size() const { return kLocalMapChannels * fov_cells(); }  // [2, fov, fov]
   int local_goals_size() const { return 2 * max_local_goals; }            // [K, 2]
-  // [8], + 8 sector counts, + 2 (n - 1) teammate offsets.
+  // [8], + 8 sector counts, + 2 (n - 1) teammate offsets, + 8 x 4 move hints.
   int goal_dist_size() const {
     return kNumSectors + (goal_dist_counts ? kNumSectors : 0) +
-           (teammate_offsets ? 2 * (n_agents - 1) : 0);
+           (teammate_offsets ? 2 * (n_agents - 1) : 0) +
+           (goal_dist_move_hints ? kNumSectors * kNumMoves : 0);
   }
   // Per env: state = [s_geodesic (n*g), s_map (n*3*fov*fov)].
   int state_geodesic_size() const { return n_agents * n_goals; }

@@ -132,6 +132,18 @@ TEST(NaiveEquivalence, GoalDistUnitAndMetric) {
   EXPECT_EQ(compare_rollout(all, 11, 150), 151);
 }
 
+// goal_dist_move_hints: per sector and move, the change in A* path length to the sector's nearest
+// goal, against the fast path's BFS fields; with Euclidean and with path-length nearest goals.
+TEST(NaiveEquivalence, GoalDistMoveHints) {
+  ScenarioConfig hints = load_scenario("default", {"goal_dist_move_hints=true", "density=0.4"});
+  EXPECT_EQ(make_spec(hints).goal_dist_size(), 8 + 32);
+  EXPECT_EQ(compare_rollout(hints, 12, 150), 151);
+  ScenarioConfig all =
+      load_scenario("small", {"goal_dist_move_hints=true", "goal_dist_metric=geodesic",
+                              "goal_dist_counts=true", "teammate_offsets=true"});
+  EXPECT_EQ(compare_rollout(all, 13, 150), 151);
+}
+
 // A* by hand on a walled 5x5 map with a pillar:
 //   #####
 //   #...#     (1,1) -> (3,3): 4;  (1,1) -> (2,3): 3;  (1,2) -> (3,2): 4 (around the pillar)

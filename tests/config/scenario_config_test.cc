@@ -175,7 +175,8 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   ScenarioConfig c =
       load_scenario("large", {"size=[30, 40]", "density=[0.1, 0.3]", "wall_components=[2, 5]",
                               "reward_collision=-2.5", "max_map_attempts=7", "fov=9",
-                              "goal_dist_unit=view_radius", "goal_dist_metric=geodesic"});
+                              "goal_dist_unit=view_radius", "goal_dist_metric=geodesic",
+                              "teammate_offsets=true", "goal_dist_move_hints=true"});
   c.name = "roundtrip";
   const std::string yaml = scenario_to_yaml(c);
   // Every declared key is written.
@@ -197,6 +198,9 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   EXPECT_EQ(back.max_local_goals, c.max_local_goals);
   EXPECT_EQ(back.goal_dist_unit, "view_radius");
   EXPECT_EQ(back.goal_dist_metric, "geodesic");
+  EXPECT_FALSE(back.goal_dist_counts);
+  EXPECT_TRUE(back.teammate_offsets);
+  EXPECT_TRUE(back.goal_dist_move_hints);
   EXPECT_EQ(back.episode_limit, c.episode_limit);
   EXPECT_DOUBLE_EQ(back.reward_step, c.reward_step);
   EXPECT_DOUBLE_EQ(back.reward_goal, c.reward_goal);

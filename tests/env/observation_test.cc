@@ -276,6 +276,70 @@ TEST(Observation, GoalDistExtrasCountsAndTeammateOffsets) {
   EXPECT_FLOAT_EQ(out.goal_dist[12 + 11], -7 / u);
 }
 
+// goal_dist_move_hints (not in the paper): per sector, per move up/down/left/right, +1 when the
+// move shortens the maze path to the sector's nearest goal, -1 when it lengthens it, 0 when it is
+// blocked or the goal cannot be reached. A 5x8 map with a wall above the agent A (2,3):
+//   r0 ........     g0 (0,3): (-2,0) sector 2, path 8 round either end of the wall (Manhattan 2)
+//   r1 .#####..     g1 (4,0): (+2,-3) 213.7 deg sector 4, path 5
+//   r2 ...A....     g2 (4,6): (+2,+3) 326.3 deg sector 7, walled in: unreachable
+//   r3 ......#.
+//   r4 .....#.#
+// From A: up is the wall (0 for every goal); g0: down 9 (-1), left 7 (+1), right 7 (+1);
+// g1: down 4 (+1), left 4 (+1), right 6 (-1); g2 is sector 7's nearest by Euclidean distance and
+// gives 0s. After A steps left to (2,2): g0 (-2,+1) 63.4 deg is in sector 1, path 7: down 8 (-1),
+// left 6 (+1), right 8 (-1); g1 (+2,-2) 225 deg is in sector 5, path 4: down 3 (+1), left 3 (+1),
+// right 5 (-1).
+TEST(Observation, GoalDistMoveHints) {
+  const Grid grid =
+      grid_from_strings({"........", ".#####..", "........", "......#.", ".....#.#"}, "t");
+  ScenarioConfig c = hand_config(1, 3, 5);
+  c.goal_dist_move_hints = true;
+  GapEnv env(c);
+  ASSERT_EQ(env.spec().goal_dist_size(), 8 + 32);
+  env.reset_to(grid, {{2, 3}}, {{0, 3}, {4, 0}, {4, 6}});
+  ASSERT_EQ(env.geodesic(grid.index(2, 3), 0), 8);
+  ASSERT_EQ(env.geodesic(grid.index(2, 3), 2), kUnreachable);
+  Filled buf(env.spec());
+  auto expect_hints = [&](const std::vector<std::vector<float>>& want, const std::string& what) {
+    for (int s = 0; s < 8; ++s)
+      for (int a = 0; a < 4; ++a)
+        EXPECT_FLOAT_EQ(buf.goal_dist[8 + 4 * s + a], want[s][a])
+            << what << ": sector " << s << " move " << a + 1;
+  };
+  const std::vector<float> none = {0, 0, 0, 0};
+  env.write_observations(buf.view());
+  expect_hints({none, none, {0, -1, 1, 1}, none, {0, 1, 1, -1}, none, none, none}, "start");
+  // The distances are unchanged: sector 7 holds the walled-in g2's Euclidean distance.
+  EXPECT_FLOAT_EQ(buf.goal_dist[7], static_cast<float>(std::sqrt(13.0) / std::sqrt(89.0)));
+
+  const int32_t left[1] = {3};
+  env.step(left);
+  env.write_observations(buf.view());
+  expect_hints({none, {0, -1, 1, -1}, none, none, none, {0, 1, 1, -1}, none, none}, "after left");
+
+  // By path length, the walled-in goal is no sector's nearest: sector 7 reads -1 and 0s.
+  c.goal_dist_metric = "geodesic";
+  GapEnv by_path(c);
+  by_path.reset_to(grid, {{2, 3}}, {{0, 3}, {4, 0}, {4, 6}});
+  by_path.write_observations(buf.view());
+  EXPECT_FLOAT_EQ(buf.goal_dist[7], -1.0f);
+  expect_hints({none, none, {0, -1, 1, 1}, none, {0, 1, 1, -1}, none, none, none}, "geodesic");
+
+  // The hints come last, after the counts and the teammate offsets.
+  c.goal_dist_metric = "euclidean";
+  c.goal_dist_counts = true;
+  c.teammate_offsets = true;
+  c.n_agents = 2;
+  GapEnv all(c);
+  ASSERT_EQ(all.spec().goal_dist_size(), 8 + 8 + 2 + 32);
+  all.reset_to(grid, {{2, 3}, {0, 0}}, {{0, 3}, {4, 0}, {4, 6}});
+  ObsBuffers out(all.spec());
+  all.write_observations(out.view());
+  EXPECT_FLOAT_EQ(out.goal_dist[18 + 4 * 2 + 1], -1.0f);  // agent 0, sector 2, down
+  EXPECT_FLOAT_EQ(out.goal_dist[18 + 4 * 4 + 3], -1.0f);  // agent 0, sector 4, right
+  EXPECT_FLOAT_EQ(out.goal_dist[18 + 4 * 2 + 2], 1.0f);   // agent 0, sector 2, left
+}
+
 // goal_dist_unit: view_radius divides by R = fov / 2 instead of the diagonal. The sector test's
 // goals with fov 11 (R = 5): distances 1, 2 sqrt2, ..., 8 sqrt2 over 5; fov 7 (R = 3) over 3.
 TEST(Observation, GoalDistInViewRadii) {

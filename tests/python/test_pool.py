@@ -83,6 +83,34 @@ def test_goal_dist_extras_widen_goal_dist():
     assert geo.single_observation_space["goal_dist"].high == np.inf
 
 
+def test_move_hints_point_along_shortest_paths():
+    # goal_dist_move_hints: 8 x 4 values after the 8 distances, per sector and move (up, down,
+    # left, right): +1 nearer, -1 farther by maze path, 0 blocked or no reachable goal
+    # (docs/environment.md). Checked against the local map: a move into a wall reads 0 in every
+    # sector, a free move reads +-1 in every sector that has a goal, and with path-length nearest
+    # goals every such sector has a move that gets nearer.
+    pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=5, goal_dist_move_hints=True,
+                        goal_dist_metric="geodesic", density=0.4)
+    assert pool.spec["goal_dist_size"] == 40
+    rng = np.random.default_rng(1)
+    obs, _ = pool.reset()
+    R = pool.spec["fov"] // 2
+    checked = 0
+    for _ in range(20):
+        hints = obs["goal_dist"][..., 8:].reshape(4, 4, 8, 4)
+        has_goal = obs["goal_dist"][..., :8] >= 0  # [env, agent, sector]
+        walls = obs["local_map"][:, :, 0]
+        blocked = np.stack([walls[..., R - 1, R], walls[..., R + 1, R], walls[..., R, R - 1],
+                            walls[..., R, R + 1]], -1) > 0  # [env, agent, move]
+        assert set(np.unique(hints)) <= {-1.0, 0.0, 1.0}
+        expect_zero = blocked[:, :, None, :] | ~has_goal[..., None]
+        np.testing.assert_array_equal(hints == 0, expect_zero)
+        assert np.all((hints == 1).any(-1) == has_goal)
+        checked += int(has_goal.sum())
+        obs = pool.step(random_actions(rng, pool))[0]
+    assert checked > 500
+
+
 def test_results_are_views_on_the_pools_buffers():
     pool = areq.EnvPool("default", num_envs=3, num_threads=1, seed=2)
     rng = np.random.default_rng(0)

@@ -139,7 +139,36 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
             row.push_back(static_cast<float>(double(agents[j].row - me.row) / unit));
             row.push_back(static_cast<float>(double(agents[j].col - me.col) / unit));
           }
-      if (s.goal_dist_move_hints) {
+      if (s.goal_dist_move_hints && env.config().move_hints_paths == "view") {
+        // The agent's window as a grid of its own (cells off the map are walls, the window's
+        // edge is the grid's edge); A* inside it from the centre and from each move's cell.
+        std::vector<std::string> rows(F, std::string(F, '.'));
+        for (int y = 0; y < F; ++y)
+          for (int x = 0; x < F; ++x)
+            if (view[y * F + x] != 0.0f) rows[y][x] = '#';
+        const Grid window = grid_from_strings(rows, "naive window");
+        const Cell centre{R, R};
+        const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};
+        std::vector<int> best_len(kNumSectors, -1);
+        std::vector<Cell> best_cell(kNumSectors, centre);
+        for (int k = 0; k < s.n_goals; ++k) {
+          const int dr = goals[k].row - me.row, dc = goals[k].col - me.col;
+          if (collected[k] || std::abs(dr) > R || std::abs(dc) > R) continue;
+          const Cell at{dr + R, dc + R};
+          const int len = astar_distance(window, centre, at);
+          const int sec = naive_sector(dr, dc);
+          if (len >= 0 && (best_len[sec] < 0 || len < best_len[sec])) {
+            best_len[sec] = len;
+            best_cell[sec] = at;
+          }
+        }
+        for (int sec = 0; sec < kNumSectors; ++sec)
+          for (int a = 0; a < 4; ++a) {
+            const Cell next{R + move_dr[a], R + move_dc[a]};
+            const int len = best_len[sec] < 0 ? -1 : astar_distance(window, next, best_cell[sec]);
+            row.push_back(len < 0 ? 0.0f : static_cast<float>(best_len[sec] - len));
+          }
+      } else if (s.goal_dist_move_hints) {
         // Per sector, per move up/down/left/right: how much nearer the sector's nearest goal
         // the move's cell is by A* path length than the agent's cell.
         const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};

@@ -68,6 +68,7 @@ const std::vector<std::string>& scenario_keys() {
                                                 "goal_dist_counts",
                                                 "teammate_offsets",
                                                 "goal_dist_move_hints",
+                                                "move_hints_paths",
                                                 "episode_limit",
                                                 "reward_step",
                                                 "reward_goal",
@@ -109,6 +110,8 @@ void set_scenario_key(ScenarioConfig& c, const std::string& key, const YAML::Nod
     c.teammate_offsets = yaml_bool(v, src, key);
   else if (key == "goal_dist_move_hints")
     c.goal_dist_move_hints = yaml_bool(v, src, key);
+  else if (key == "move_hints_paths")
+    c.move_hints_paths = as_string(v, src, key);
   else if (key == "episode_limit")
     c.episode_limit = as_int(v, src, key);
   else if (key == "reward_step")
@@ -230,6 +233,7 @@ std::string scenario_to_yaml(const ScenarioConfig& c) {
   e << YAML::Key << "goal_dist_counts" << YAML::Value << c.goal_dist_counts;
   e << YAML::Key << "teammate_offsets" << YAML::Value << c.teammate_offsets;
   e << YAML::Key << "goal_dist_move_hints" << YAML::Value << c.goal_dist_move_hints;
+  e << YAML::Key << "move_hints_paths" << YAML::Value << c.move_hints_paths;
   e << YAML::Key << "episode_limit" << YAML::Value << c.episode_limit;
   e << YAML::Key << "reward_step" << YAML::Value << shortest_double_text(c.reward_step);
   e << YAML::Key << "reward_goal" << YAML::Value << shortest_double_text(c.reward_goal);

@@ -47,6 +47,9 @@ GapEnv::GapEnv(const ScenarioConfig& config) : config_(config), spec_(make_spec(
   validate_scenario(config_, "scenario '" + config_.name + "'");
   goal_dist_in_view_radii_ = config_.goal_dist_unit == "view_radius";
   goal_dist_geodesic_ = config_.goal_dist_metric == "geodesic";
+  move_hints_in_view_ = config_.move_hints_paths == "view";
+  window_dist_.resize(static_cast<size_t>(1 + kNumMoves) * spec_.fov_cells());
+  window_queue_.resize(static_cast<size_t>(spec_.fov_cells()));
   if (!config_.map_file.empty()) fixed_map_ = load_map_file(config_.map_file);
   last_collected_.reserve(static_cast<size_t>(spec_.n_goals));
   last_collisions_.reserve(static_cast<size_t>(spec_.n_agents));
@@ -302,7 +305,8 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
   // squared Euclidean distance or (goal_dist_metric: geodesic) by maze path length.
   goal_scratch_.clear();
   const int32_t* my_paths = nullptr;  // path lengths from this agent's cell to every goal
-  if (goal_dist && (goal_dist_geodesic_ || spec_.goal_dist_move_hints) && !compute_fields_)
+  const bool map_hints = spec_.goal_dist_move_hints && !move_hints_in_view_;
+  if (goal_dist && (goal_dist_geodesic_ || map_hints) && !compute_fields_)
     throw std::logic_error(
         "write_observations: goal_dist_metric = geodesic and goal_dist_move_hints need the "
         "distance fields, which set_compute_distance_fields(false) turned off");
@@ -347,7 +351,9 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
         *extra++ = static_cast<float>((agents_[j].col - me.col) / unit);
       }
     }
-    if (spec_.goal_dist_move_hints) {
+    if (spec_.goal_dist_move_hints && move_hints_in_view_) {
+      write_view_move_hints(me, extra);
+    } else if (spec_.goal_dist_move_hints) {
       const int here = grid_.index(me);
       for (int s = 0; s < kNumSectors; ++s) {
         const int k = nearest_goal[s];
@@ -387,6 +393,59 @@ void GapEnv::write_agent_view(int agent, float* local_map, float* local_goals, i
       goals[(goals_[k].row - me.row + R) * F + goals_[k].col - me.col + R] = 1.0f;
     }
   }
+}
+
+void GapEnv::window_bfs(Cell me, int start, int32_t* dist) const {
+  const int F = spec_.fov, FF = F * F;
+  // Window cell (y, x) is padded cell (me.row + y, me.col + x) (write_agent_view).
+  const float* window =
+      padded_obstacles_.data() + static_cast<size_t>(me.row) * padded_cols_ + me.col;
+  auto blocked = [&](int y, int x) { return window[y * padded_cols_ + x] != 0.0f; };
+  std::fill(dist, dist + FF, kUnreachable);
+  if (blocked(start / F, start % F)) return;
+  int32_t* queue = window_queue_.data();
+  int head = 0, tail = 0;
+  dist[start] = 0;
+  queue[tail++] = start;
+  while (head < tail) {
+    const int p = queue[head++], y = p / F, x = p % F;
+    for (int a = 1; a <= kNumMoves; ++a) {
+      const int ny = y + kActionDr[a], nx = x + kActionDc[a];
+      if (ny < 0 || ny >= F || nx < 0 || nx >= F || blocked(ny, nx)) continue;
+      const int q = ny * F + nx;
+      if (dist[q] != kUnreachable) continue;
+      dist[q] = dist[p] + 1;
+      queue[tail++] = q;
+    }
+  }
+}
+
+void GapEnv::write_view_move_hints(Cell me, float* out) const {
+  const int F = spec_.fov, FF = F * F, R = spec_.view_radius, centre = R * F + R;
+  // Path lengths inside the window from the agent's cell and from each neighbour (a move into a
+  // wall leaves that table unreachable); the grid's paths are symmetric, so these are the
+  // lengths to every visible goal.
+  const int32_t* from_me = window_dist_.data();
+  window_bfs(me, centre, window_dist_.data());
+  for (int a = 1; a <= kNumMoves; ++a)
+    window_bfs(me, centre + kActionDr[a] * F + kActionDc[a], window_dist_.data() + a * FF);
+  // Per sector, the visible goal nearest by that path (lowest id among equals).
+  int best_cell[kNumSectors], best_len[kNumSectors];
+  for (int s = 0; s < kNumSectors; ++s) best_cell[s] = -1, best_len[s] = -1;
+  for (int k = 0; k < spec_.n_goals; ++k) {
+    if (collected_[k]) continue;
+    const int dr = goals_[k].row - me.row, dc = goals_[k].col - me.col;
+    if (dr < -R || dr > R || dc < -R || dc > R) continue;
+    const int cell = (dr + R) * F + dc + R, len = from_me[cell];
+    const int s = sector_of(dr, dc);
+    if (len != kUnreachable && (best_len[s] < 0 || len < best_len[s]))
+      best_len[s] = len, best_cell[s] = cell;
+  }
+  for (int s = 0; s < kNumSectors; ++s)
+    for (int a = 1; a <= kNumMoves; ++a) {
+      const int32_t next = best_cell[s] < 0 ? kUnreachable : window_dist_[a * FF + best_cell[s]];
+      *out++ = next == kUnreachable ? 0.0f : static_cast<float>(best_len[s] - next);
+    }
 }
 
 void GapEnv::write_observations(const ObsOut& out) const {

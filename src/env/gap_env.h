@@ -100,11 +100,19 @@ class GapEnv {
   void compute_geodesic();  // one BFS per goal into geodesic_
   void write_agent_view(int agent, float* local_map, float* local_goals, int32_t* count,
                         float* goal_dist, float* state_map) const;
+  // goal_dist_move_hints with move_hints_paths = view: the 32 values from BFS inside the
+  // agent's window.
+  void write_view_move_hints(Cell me, float* out) const;
+  // BFS inside the FOV window around `me` from window cell `start` (y * fov + x): `dist` gets
+  // [fov*fov] path lengths, kUnreachable for walls, off-grid cells and cells cut off inside the
+  // window.
+  void window_bfs(Cell me, int start, int32_t* dist) const;
 
   ScenarioConfig config_;
   EnvSpec spec_;
   bool goal_dist_in_view_radii_ = false;  // goal_dist_unit == "view_radius"
   bool goal_dist_geodesic_ = false;       // goal_dist_metric == "geodesic"
+  bool move_hints_in_view_ = false;       // move_hints_paths == "view"
   Grid fixed_map_;                        // loaded from map_file, if any
   bool compute_fields_ = true;
 
@@ -136,6 +144,8 @@ class GapEnv {
   std::vector<int> last_collected_, last_collisions_;
   std::vector<int32_t> last_actions_;
   mutable std::vector<std::pair<int, int>> goal_scratch_;  // (squared distance, goal id)
+  mutable std::vector<int32_t> window_dist_;   // [1 + kNumMoves][fov*fov], window_bfs results
+  mutable std::vector<int32_t> window_queue_;  // [fov*fov]
 };
 
 // The divisor of s_geodesic's path lengths: rows + cols, the map's Manhattan extent, so that

@@ -39,6 +39,9 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
   if (c.goal_dist_metric != "euclidean" && c.goal_dist_metric != "geodesic")
     throw ConfigError(src + ": goal_dist_metric = '" + c.goal_dist_metric +
                       "' is invalid: expected euclidean or geodesic");
+  if (c.move_hints_paths != "map" && c.move_hints_paths != "view")
+    throw ConfigError(src + ": move_hints_paths = '" + c.move_hints_paths +
+                      "' is invalid: expected map or view");
   require(c.episode_limit >= 1, src, "episode_limit", c.episode_limit, "an integer >= 1");
   require(std::isfinite(c.reward_step), src, "reward_step", c.reward_step, "a finite number");
   require(std::isfinite(c.reward_goal), src, "reward_goal", c.reward_goal, "a finite number");

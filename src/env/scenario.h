@@ -41,6 +41,11 @@ struct ScenarioConfig {
   // path to the sector's nearest goal, -1 when it lengthens it, 0 when the move is blocked (a wall
   // or the grid's edge) or the sector has no reachable nearest goal.
   bool goal_dist_move_hints = false;
+  // Which paths the hints follow: "map" (the maze path over the whole map, the state's BFS
+  // fields; the goal is the one goal_dist reports) or "view" (the path inside the FOV, computed
+  // from the agent's own local map: walls and the window's edge block; the goal is the sector's
+  // nearest visible goal by that path, and a sector without one gives 0s).
+  std::string move_hints_paths = "map";
   int episode_limit = 50;
   double reward_step = -1.0;
   double reward_goal = 5.0;

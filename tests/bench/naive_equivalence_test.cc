@@ -142,6 +142,14 @@ TEST(NaiveEquivalence, GoalDistMoveHints) {
       load_scenario("small", {"goal_dist_move_hints=true", "goal_dist_metric=geodesic",
                               "goal_dist_counts=true", "teammate_offsets=true"});
   EXPECT_EQ(compare_rollout(all, 13, 150), 151);
+  // Paths inside the window: A* on the window cut out as a grid of its own.
+  ScenarioConfig view = load_scenario(
+      "default",
+      {"goal_dist_move_hints=true", "move_hints_paths=view", "density=0.4", "n_goals=16"});
+  EXPECT_EQ(compare_rollout(view, 14, 150), 151);
+  ScenarioConfig small_view =
+      load_scenario("small", {"goal_dist_move_hints=true", "move_hints_paths=view", "fov=5"});
+  EXPECT_EQ(compare_rollout(small_view, 15, 150), 151);
 }
 
 // A* by hand on a walled 5x5 map with a pillar:

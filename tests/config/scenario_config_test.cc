@@ -138,6 +138,8 @@ TEST(ScenarioConfig, ImpossibleValuesNameKeyAndValue) {
                        "goal_dist_unit = 'cells' is invalid: expected diagonal or view_radius"));
   EXPECT_TRUE(contains(override_error({"goal_dist_metric=path"}),
                        "goal_dist_metric = 'path' is invalid: expected euclidean or geodesic"));
+  EXPECT_TRUE(contains(override_error({"move_hints_paths=fov"}),
+                       "move_hints_paths = 'fov' is invalid: expected map or view"));
   // Size 5 gives side 7 with 25 interior cells; 20 agents + 10 goals need 30.
   const std::string crowd = override_error({"size=5", "n_agents=20"});
   EXPECT_TRUE(contains(crowd, "n_agents + n_goals = 30 is invalid"));
@@ -172,11 +174,11 @@ TEST(ScenarioConfig, OverridesApplyAndRangesParse) {
 }
 
 TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
-  ScenarioConfig c =
-      load_scenario("large", {"size=[30, 40]", "density=[0.1, 0.3]", "wall_components=[2, 5]",
-                              "reward_collision=-2.5", "max_map_attempts=7", "fov=9",
-                              "goal_dist_unit=view_radius", "goal_dist_metric=geodesic",
-                              "teammate_offsets=true", "goal_dist_move_hints=true"});
+  ScenarioConfig c = load_scenario(
+      "large",
+      {"size=[30, 40]", "density=[0.1, 0.3]", "wall_components=[2, 5]", "reward_collision=-2.5",
+       "max_map_attempts=7", "fov=9", "goal_dist_unit=view_radius", "goal_dist_metric=geodesic",
+       "teammate_offsets=true", "goal_dist_move_hints=true", "move_hints_paths=view"});
   c.name = "roundtrip";
   const std::string yaml = scenario_to_yaml(c);
   // Every declared key is written.
@@ -201,6 +203,7 @@ TEST(ScenarioConfig, YamlRoundTripKeepsEveryKey) {
   EXPECT_FALSE(back.goal_dist_counts);
   EXPECT_TRUE(back.teammate_offsets);
   EXPECT_TRUE(back.goal_dist_move_hints);
+  EXPECT_EQ(back.move_hints_paths, "view");
   EXPECT_EQ(back.episode_limit, c.episode_limit);
   EXPECT_DOUBLE_EQ(back.reward_step, c.reward_step);
   EXPECT_DOUBLE_EQ(back.reward_goal, c.reward_goal);

@@ -340,6 +340,43 @@ TEST(Observation, GoalDistMoveHints) {
   EXPECT_FLOAT_EQ(out.goal_dist[18 + 4 * 2 + 2], 1.0f);   // agent 0, sector 2, left
 }
 
+// move_hints_paths = view: the paths stay inside the agent's window, and a sector's goal is its
+// nearest visible one by that path. The map above plus g3 (0,2) = (-2,-1) 116.6 deg, sector 2:
+// farther than g0 by straight line (sqrt 5 against 2) but nearer by path (7 round the left end
+// against 8). With fov 7 (R = 3) the window spans columns 0-6, both ends of the wall are inside:
+//   sector 2: g3, down 8 (-1), left 6 (+1), right 8 round the right end (-1), up the wall (0);
+//   sector 4: g1 (4,0) as before (0, +1, +1, -1); sector 7: g2 walled in, 0s.
+// With fov 5 (R = 2, columns 1-5) the wall spans the window: g0 and g3 are cut off, g1 and g2
+// are out of view, so every hint is 0, where the map's paths still give sector 2's g0 hints.
+TEST(Observation, GoalDistMoveHintsInView) {
+  const Grid grid =
+      grid_from_strings({"........", ".#####..", "........", "......#.", ".....#.#"}, "t");
+  const std::vector<Cell> goals = {{0, 3}, {4, 0}, {4, 6}, {0, 2}};
+  auto hints_of = [&](int fov, const std::string& paths) {
+    ScenarioConfig c = hand_config(1, 4, fov);
+    c.goal_dist_move_hints = true;
+    c.move_hints_paths = paths;
+    GapEnv env(c);
+    env.reset_to(grid, {{2, 3}}, goals);
+    Filled buf(env.spec());
+    env.write_observations(buf.view());
+    return std::vector<float>(buf.goal_dist.begin() + 8, buf.goal_dist.begin() + 40);
+  };
+  auto expect = [](const std::vector<float>& got, const std::vector<std::vector<float>>& want,
+                   const std::string& what) {
+    for (int s = 0; s < 8; ++s)
+      for (int a = 0; a < 4; ++a)
+        EXPECT_FLOAT_EQ(got[4 * s + a], want[s][a]) << what << ": sector " << s << " move " << a;
+  };
+  const std::vector<float> none = {0, 0, 0, 0};
+  expect(hints_of(7, "view"), {none, none, {0, -1, 1, -1}, none, {0, 1, 1, -1}, none, none, none},
+         "view, fov 7");
+  expect(hints_of(5, "view"), {none, none, none, none, none, none, none, none}, "view, fov 5");
+  // The map's paths report goal_dist's goal, g0 (nearest by straight line), whatever the FOV.
+  expect(hints_of(5, "map"), {none, none, {0, -1, 1, 1}, none, {0, 1, 1, -1}, none, none, none},
+         "map, fov 5");
+}
+
 // goal_dist_unit: view_radius divides by R = fov / 2 instead of the diagonal. The sector test's
 // goals with fov 11 (R = 5): distances 1, 2 sqrt2, ..., 8 sqrt2 over 5; fov 7 (R = 3) over 3.
 TEST(Observation, GoalDistInViewRadii) {

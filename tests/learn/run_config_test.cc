@@ -62,9 +62,9 @@ RunConfig load(const std::string& preset, const std::string& scenario = "",
 
 TEST(RunConfig, KnownPresetsAreThePapersRows) {
   EXPECT_EQ(known_presets(),
-            (std::vector<std::string>{"areq", "areq_tdl", "areq_vdn", "areq_wo_atten", "areq_wo_re",
-                                      "areq_wo_re_utd1", "areq_wo_sgeo", "qmix_rnn", "qplex",
-                                      "vdn_rnn"}));
+            (std::vector<std::string>{"areq", "areq_hints", "areq_hints_view", "areq_tdl",
+                                      "areq_vdn", "areq_wo_atten", "areq_wo_re", "areq_wo_re_utd1",
+                                      "areq_wo_sgeo", "qmix_rnn", "qplex", "vdn_rnn"}));
 }
 
 TEST(RunConfig, UnknownScenarioListsTheKnownOnes) {
@@ -93,11 +93,16 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     int64_t t_max;
     double td_lambda = 0.0;
     double grad_norm_clip = 10.0;  // default.yaml's (pymarl's)
+    const char* move_hints = "";   // env.move_hints_paths when the preset turns the hints on
   };
   const std::vector<std::string> both = {"geodesic", "map"};
   const std::vector<Want> wants = {
       {"areq", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000},
       {"areq_tdl", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6, 5000.0},
+      {"areq_hints", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6, 5000.0,
+       "map"},
+      {"areq_hints_view", "attention", 4, 2, "qmix", both, 3, false, "adam", 1500000, 0.6, 5000.0,
+       "view"},
       {"areq_wo_atten", "fc", 4, 2, "qmix", both, 3, false, "adam", 1500000},
       {"areq_wo_sgeo", "attention", 4, 2, "qmix", {"map"}, 3, false, "adam", 1500000},
       {"areq_wo_re", "attention", 1, 1, "qmix", both, 3, false, "adam", 1500000},
@@ -123,6 +128,12 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     EXPECT_EQ(c.t_max, w.t_max);
     EXPECT_DOUBLE_EQ(c.td_lambda, w.td_lambda);
     EXPECT_DOUBLE_EQ(c.grad_norm_clip, w.grad_norm_clip);
+    EXPECT_EQ(c.env.goal_dist_move_hints, *w.move_hints != '\0');
+    if (*w.move_hints) EXPECT_EQ(c.env.move_hints_paths, w.move_hints);
+    // The rest of the observation is the paper's.
+    EXPECT_FALSE(c.env.goal_dist_counts);
+    EXPECT_FALSE(c.env.teammate_offsets);
+    EXPECT_EQ(c.env.goal_dist_metric, "euclidean");
     // Defaults from default.yaml that no preset changes (DESIGN §4).
     EXPECT_DOUBLE_EQ(c.gamma, 0.99);
     EXPECT_DOUBLE_EQ(c.lr, 0.0005);

@@ -32,7 +32,7 @@ struct ObsOut {
   float* local_map = nullptr;            // [n, 2, fov, fov]
   float* local_goals = nullptr;          // [n, K, 2]: (drow / R, dcol / R), nearest first
   int32_t* local_goals_count = nullptr;  // [n]
-  float* goal_dist = nullptr;            // [n, 8]
+  float* goal_dist = nullptr;            // [n, goal_dist_size]: 8 distances + extras
   float* state = nullptr;                // [n*g + n*3*fov*fov]
 };
 

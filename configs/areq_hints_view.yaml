@@ -1,7 +1,8 @@
 # AREQ with in-view move hints (not in the paper): `areq_hints` with the hints computed from the
 # paths inside each agent's own FOV window, so they add no information to the paper's
 # observation, only the route through the visible walls (docs/environment.md, "Extra global
-# observations"; docs/results.md, session 15).
+# observations"). Seed 0 learns faster than areq_tdl early and ends level with it (0.807 on 512
+# test episodes; docs/results.md, session 15).
 name: areq_hints_view
 agent: attention
 ensemble_size: 4

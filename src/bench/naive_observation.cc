@@ -139,6 +139,7 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
             row.push_back(static_cast<float>(double(agents[j].row - me.row) / unit));
             row.push_back(static_cast<float>(double(agents[j].col - me.col) / unit));
           }
+      const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};  // up, down, left, right
       if (s.goal_dist_move_hints && env.config().move_hints_paths == "view") {
         // The agent's window as a grid of its own (cells off the map are walls, the window's
         // edge is the grid's edge); A* inside it from the centre and from each move's cell.
@@ -148,7 +149,6 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
             if (view[y * F + x] != 0.0f) rows[y][x] = '#';
         const Grid window = grid_from_strings(rows, "naive window");
         const Cell centre{R, R};
-        const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};
         std::vector<int> best_len(kNumSectors, -1);
         std::vector<Cell> best_cell(kNumSectors, centre);
         for (int k = 0; k < s.n_goals; ++k) {
@@ -171,7 +171,6 @@ void write_observations_naive(const GapEnv& env, const ObsOut& out) {
       } else if (s.goal_dist_move_hints) {
         // Per sector, per move up/down/left/right: how much nearer the sector's nearest goal
         // the move's cell is by A* path length than the agent's cell.
-        const int move_dr[4] = {-1, 1, 0, 0}, move_dc[4] = {0, 0, -1, 1};
         for (int sec = 0; sec < kNumSectors; ++sec) {
           const int k = best_goal[sec];
           const int here = k < 0 ? -1 : astar_distance(grid, me, goals[k]);

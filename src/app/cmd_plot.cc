@@ -41,6 +41,10 @@ Command add_plot_command(CLI::App& app) {
   sub->add_option("--metric", a->metrics,
                   "metrics.csv column, one panel each (repeatable; default "
                   "test_goals_found_mean and test_success_rate)");
+  sub->add_option("--metrics-file", a->curves.metrics_file,
+                  "File read in each run folder: metrics.csv (the training log) or a CSV that "
+                  "`areq eval --csv` wrote there (the same columns, more test episodes)")
+      ->capture_default_str();
   sub->add_option("--reference", a->references,
                   "Horizontal line LABEL=VALUE on the test_success_rate panel, or "
                   "METRIC:LABEL=VALUE (repeatable)");

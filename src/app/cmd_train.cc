@@ -7,6 +7,9 @@
 
 #include "app/commands.h"
 #include "config/run_config.h"
+#include "env/episode_record.h"
+#include "env/strings.h"
+#include "run/metrics_log.h"
 #include "run/trainer.h"
 
 namespace areq {
@@ -14,6 +17,25 @@ namespace areq {
 namespace fs = std::filesystem;
 
 namespace {
+
+// `eval --csv`: metrics.csv's t_env and test columns, so that `areq plot --metrics-file` reads it.
+const std::vector<std::string>& eval_csv_columns() {
+  static const std::vector<std::string> columns = {"t_env",
+                                                   "episodes",
+                                                   "test_goals_found_mean",
+                                                   "test_success_rate",
+                                                   "test_return_mean",
+                                                   "test_ep_length_mean",
+                                                   "test_collisions_mean"};
+  return columns;
+}
+
+std::string eval_csv_row(long long t_env, const nlohmann::json& metrics) {
+  std::string row = std::to_string(t_env);
+  for (size_t i = 1; i < eval_csv_columns().size(); ++i)
+    row += "," + format_metric_value(metrics.at(eval_csv_columns()[i]).get<double>());
+  return row;
+}
 
 struct TrainOptions {
   std::string config = "areq";
@@ -69,6 +91,7 @@ struct EvalOptions {
   long long checkpoint = -1;
   int episodes = -1;
   std::string record;
+  std::string csv;  // also write the test metrics as CSV rows, one per checkpoint
   double epsilon = 0.0;
   bool all_checkpoints = false;
   std::string device;  // overrides the run's device (e.g. evaluate a CPU run on a GPU)
@@ -97,6 +120,7 @@ int run_eval(const EvalOptions& opt) {
   apply_thread_settings(config);
   QLearner learner(config, make_spec(config.env), run_device(config), 0);
   const int episodes = opt.episodes > 0 ? opt.episodes : config.test_nepisode;
+  std::vector<std::string> csv_lines = {join(eval_csv_columns(), ",")};
   for (const std::string& ckpt : checkpoints) {
     learner.load(ckpt);
     std::vector<EpisodeRecord> records;
@@ -112,6 +136,12 @@ int run_eval(const EvalOptions& opt) {
     line["checkpoint"] = fs::path(ckpt).filename().string();
     if (opt.epsilon > 0.0) line["epsilon"] = opt.epsilon;
     std::cout << line.dump() << std::endl;  // one line per checkpoint, as soon as it is known
+    csv_lines.push_back(eval_csv_row(std::stoll(line["checkpoint"].get<std::string>()), line));
+  }
+  if (!opt.csv.empty()) {  // written whole at the end (temporary file, then rename)
+    JsonlWriter writer(opt.csv);
+    for (const std::string& l : csv_lines) writer.write_line(l);
+    writer.close();
   }
   return 0;
 }
@@ -145,6 +175,10 @@ Command add_eval_command(CLI::App& app) {
   sub->add_option("--checkpoint", opt->checkpoint, "t_env of the checkpoint (default: the last)");
   sub->add_option("--episodes", opt->episodes, "Test episodes (default: the run's test_nepisode)");
   sub->add_option("--record", opt->record, "Write the episodes as episode records (.jsonl)");
+  sub->add_option("--csv", opt->csv,
+                  "Also write the test metrics as CSV, one row per checkpoint evaluated (t_env and "
+                  "metrics.csv's test columns; e.g. RUN/eval_512.csv for `areq plot "
+                  "--metrics-file eval_512.csv`)");
   sub->add_option("--device", opt->device, "cpu or cuda (default: the run's device)");
   sub->add_flag("--all-checkpoints", opt->all_checkpoints,
                 "Evaluate every checkpoint, oldest first: one JSON line each (a test curve on "

@@ -42,6 +42,12 @@ const std::vector<std::string>& MetricsLog::default_columns() {
   return columns;
 }
 
+std::string format_metric_value(double v) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), "%.10g", v);
+  return buf;
+}
+
 namespace {
 // Rewrites `path` keeping the header and the lines whose t_env (first field / key) <= limit.
 void truncate_file(const fs::path& path, int64_t limit, bool csv) {
@@ -72,11 +78,6 @@ void truncate_file(const fs::path& path, int64_t limit, bool csv) {
   }
   fs::rename(tmp, path);
 }
-std::string format_value(double v) {
-  char buf[64];
-  std::snprintf(buf, sizeof(buf), "%.10g", v);
-  return buf;
-}
 
 std::string header_line(const std::vector<std::string>& columns) {
   std::string line;
@@ -98,7 +99,7 @@ void rebuild_csv(const fs::path& csv, const fs::path& jsonl,
     for (size_t i = 0; i < columns.size(); ++i) {
       text << (i ? "," : "");
       if (row.contains(columns[i]) && row[columns[i]].is_number())
-        text << format_value(row[columns[i]].get<double>());
+        text << format_metric_value(row[columns[i]].get<double>());
     }
     text << "\n";
   }
@@ -138,7 +139,7 @@ void MetricsLog::write(const std::map<std::string, double>& row) {
     const auto it = row.find(columns_[i]);
     csv_ << (i ? "," : "");
     if (it != row.end() && std::isfinite(it->second)) {
-      csv_ << format_value(it->second);
+      csv_ << format_metric_value(it->second);
       j[columns_[i]] = it->second;
     }
   }

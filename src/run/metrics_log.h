@@ -10,6 +10,9 @@
 
 namespace areq {
 
+// A value as the CSV writes it ("%.10g").
+std::string format_metric_value(double v);
+
 class MetricsLog {
  public:
   // Opens (creating or appending to) dir/metrics.csv and dir/metrics.jsonl. When `keep_until`

@@ -3,7 +3,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <filesystem>
 #include <stdexcept>
 
 namespace areq {
@@ -17,8 +16,7 @@ Series run_series(const RunMetrics& run, const std::string& metric) {
     s.y.push_back(row[m_col]);
   }
   if (s.t.empty())
-    throw std::invalid_argument((std::filesystem::path(run.dir) / "metrics.csv").string() +
-                                ": no row has a value for '" + metric + "'");
+    throw std::invalid_argument(run.path + ": no row has a value for '" + metric + "'");
   return s;
 }
 

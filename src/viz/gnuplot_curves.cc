@@ -208,7 +208,7 @@ CurvesFiles write_curves(const CurvesOptions& o) {
   const std::string format = ext.substr(1);
 
   std::vector<RunMetrics> runs;
-  for (const std::string& dir : o.run_dirs) runs.push_back(read_run(dir));
+  for (const std::string& dir : o.run_dirs) runs.push_back(read_run(dir, o.metrics_file));
   std::vector<CurvePanel> panels;
   for (const std::string& m : o.metrics) {
     for (const CurvePanel& p : panels)

@@ -35,6 +35,7 @@ std::pair<std::string, std::string> parse_label(const std::string& text);
 
 struct CurvesOptions {
   std::vector<std::string> run_dirs;
+  std::string metrics_file = "metrics.csv";  // read from each run folder (or `eval --csv`'s file)
   std::vector<std::pair<std::string, std::string>> labels;  // preset -> legend text
   std::vector<std::string> metrics = default_curve_metrics();
   std::string out = "curves.png";  // .png or .svg

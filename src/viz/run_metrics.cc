@@ -20,7 +20,7 @@ namespace fs = std::filesystem;
 size_t RunMetrics::column(const std::string& name) const {
   for (size_t i = 0; i < columns.size(); ++i)
     if (columns[i] == name) return i;
-  throw std::invalid_argument((fs::path(dir) / "metrics.csv").string() + ": no column '" + name +
+  throw std::invalid_argument(path + ": no column '" + name +
                               "'; the columns are: " + join(columns));
 }
 
@@ -65,16 +65,17 @@ std::string trim(const std::string& s) {
 
 }  // namespace
 
-RunMetrics read_run(const std::string& dir) {
+RunMetrics read_run(const std::string& dir, const std::string& file) {
   if (!fs::is_directory(dir))
     throw std::invalid_argument("run folder '" + dir + "' does not exist or is not a folder");
-  const std::string path = (fs::path(dir) / "metrics.csv").string();
+  const std::string path = (fs::path(dir) / file).string();
   std::ifstream in(path, std::ios::binary);
   if (!in) throw std::invalid_argument("cannot open '" + path + "' (expected a run folder)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 
   RunMetrics run;
   run.dir = dir;
+  run.path = path;
   run.preset = run_preset(dir);
   size_t pos = 0;
   int line_no = 0;

@@ -11,10 +11,11 @@ namespace areq {
 
 struct RunMetrics {
   std::string dir;
+  std::string path;  // the file the rows came from (DIR/metrics.csv unless read_run was told)
   std::string preset;
   std::vector<std::string> columns;
   std::vector<std::vector<double>> rows;  // NaN for an empty cell
-  std::vector<int> lines;                 // 1-based line of each row in metrics.csv
+  std::vector<int> lines;                 // 1-based line of each row in the file
 
   // Index of a column; throws std::invalid_argument naming the file and listing the columns.
   size_t column(const std::string& name) const;
@@ -24,10 +25,11 @@ struct RunMetrics {
 // unreadable file or a missing key is an error), otherwise the folder name up to "__seed".
 std::string run_preset(const std::string& dir);
 
-// Reads DIR/metrics.csv. Errors (std::invalid_argument) name the file and line: a missing file
-// or header, a row with the wrong number of fields, a value that is not a number, t_env missing
-// or not increasing. A last line without a newline is a row being written by a running trainer
-// and is skipped.
-RunMetrics read_run(const std::string& dir);
+// Reads DIR/FILE: metrics.csv, or a file of the same form such as the one `areq eval --csv`
+// writes (test metrics on more episodes, one row per checkpoint). Errors (std::invalid_argument)
+// name the file and line: a missing file or header, a row with the wrong number of fields, a value
+// that is not a number, t_env missing or not increasing. A last line without a newline is a row
+// being written by a running trainer and is skipped.
+RunMetrics read_run(const std::string& dir, const std::string& file = "metrics.csv");
 
 }  // namespace areq

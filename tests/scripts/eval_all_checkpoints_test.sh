@@ -2,6 +2,8 @@
 # `areq eval --all-checkpoints`: one JSON line per complete checkpoint, oldest first, each equal
 # to what `areq eval --checkpoint T` prints for it; an unfinished checkpoint (no
 # trainer_state.json) is skipped; combining it with --checkpoint or --record is an error.
+# `--csv FILE` writes the same metrics as CSV rows (t_env = the checkpoint), which `areq plot
+# --metrics-file` reads.
 # Usage: eval_all_checkpoints_test.sh AREQ_BINARY
 set -euo pipefail
 areq="$1"
@@ -35,4 +37,34 @@ for extra in "--checkpoint 100" "--record $out/r.jsonl"; do
   fi
   grep -q "drop --checkpoint and --record" "$out/err.txt" || fail "$extra: $(cat "$out/err.txt")"
 done
+# --csv: a header and one row per checkpoint with the JSON lines' values, readable by plot.
+"$areq" eval --run "$out/run" --all-checkpoints --episodes 4 --csv "$out/run/eval_4.csv" >"$out/all2.jsonl"
+cmp -s "$out/all.jsonl" "$out/all2.jsonl" || fail "--csv changed the JSON lines"
+[ ! -e "$out/run/eval_4.csv.tmp" ] || fail "the temporary file was left behind"
+python3 - "$out/all.jsonl" "$out/run/eval_4.csv" <<'PY' || fail "CSV does not match the JSON lines"
+import csv, json, sys
+lines = [json.loads(l) for l in open(sys.argv[1])]
+rows = list(csv.DictReader(open(sys.argv[2])))
+assert len(rows) == len(lines), (len(rows), len(lines))
+assert list(rows[0].keys()) == ["t_env", "episodes", "test_goals_found_mean", "test_success_rate",
+                                "test_return_mean", "test_ep_length_mean", "test_collisions_mean"]
+for row, line in zip(rows, lines):
+    assert int(row["t_env"]) == int(line["checkpoint"]), (row, line)
+    for key, value in row.items():
+        if key != "t_env":
+            assert abs(float(value) - line[key]) <= 1e-12 * max(1.0, abs(line[key])), (key, row, line)
+PY
+"$areq" plot "$out/run" --metrics-file eval_4.csv -o "$out/eval.png" >/dev/null ||
+  fail "plot --metrics-file eval_4.csv"
+[ -s "$out/eval.png" ] || fail "no image"
+# --metrics-file is the file read: a hand-made one with its own t_env and values (one run: std 0).
+printf 't_env,test_goals_found_mean,test_success_rate\n150,1,0.25\n250,2,0.75\n' >"$out/run/hand.csv"
+"$areq" plot "$out/run" --metrics-file hand.csv -o "$out/hand.png" >/dev/null || fail "plot hand.csv"
+for row in "150 0.25 0" "250 0.75 0" "150 1 0" "250 2 0"; do
+  grep -q "^$row\$" "$out/hand.dat" || fail "no '$row' row in $(cat "$out/hand.dat")"
+done
+if "$areq" plot "$out/run" --metrics-file nope.csv -o "$out/x.png" 2>"$out/err.txt"; then
+  fail "a missing --metrics-file accepted"
+fi
+grep -q "nope.csv" "$out/err.txt" || fail "the error does not name the file: $(cat "$out/err.txt")"
 echo "ok"

@@ -48,6 +48,28 @@ TEST(RunMetrics, ReadsTheRowsAndThePreset) {
                        "no column 'test_sucess_rate'; the columns are: t_env, episodes"));
 }
 
+TEST(RunMetrics, ReadsAnotherFileOfTheRunFolder) {
+  // `areq eval --csv RUN/eval_512.csv` writes a file of metrics.csv's form next to it.
+  const auto dir = viz_test::temp_dir();
+  viz_test::write_text(dir / "metrics.csv", "t_env,test_success_rate\n0,0\n100,0.5\n");
+  viz_test::write_text(dir / "eval_512.csv", "t_env,test_success_rate\n50,0.25\n150,0.75\n");
+  const RunMetrics r = read_run(dir.string(), "eval_512.csv");
+  EXPECT_EQ(r.path, (dir / "eval_512.csv").string());
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_EQ(r.rows[0], (std::vector<double>{50, 0.25}));
+  EXPECT_EQ(r.rows[1], (std::vector<double>{150, 0.75}));
+  EXPECT_EQ(read_run(dir.string()).rows[1], (std::vector<double>{100, 0.5}));  // the default
+  // Errors name the file that was read.
+  EXPECT_TRUE(contains(error_of([&] { r.column("loss"); }), "eval_512.csv: no column 'loss'"));
+  EXPECT_TRUE(contains(error_of([&] { run_series(r, "test_return_mean"); }), "eval_512.csv"));
+  viz_test::write_text(dir / "eval_512.csv", "t_env,test_success_rate\n50,\n");
+  EXPECT_TRUE(contains(
+      error_of([&] { run_series(read_run(dir.string(), "eval_512.csv"), "test_success_rate"); }),
+      "eval_512.csv: no row has a value for 'test_success_rate'"));
+  EXPECT_TRUE(contains(error_of([&] { read_run(dir.string(), "nope.csv"); }),
+                       "cannot open '" + (dir / "nope.csv").string()));
+}
+
 TEST(RunMetrics, BadFilesNameTheFileLineAndValue) {
   const auto dir = viz_test::temp_dir();
   viz_test::write_text(dir / "metrics.csv", "t_env,x\n0,1\n100,abc\n");

@@ -103,6 +103,25 @@ std::string tail(const std::string& s, size_t n) {
   return s.size() <= n ? s : "..." + s.substr(s.size() - n);
 }
 
+// The legend's entries of a panel, in order: a line per group, then the references.
+std::vector<std::string> legend_titles(const CurvePanel& p) {
+  std::vector<std::string> titles;
+  for (const CurveGroup& g : p.groups)
+    titles.push_back(g.preset + " (" + std::to_string(g.dirs.size()) +
+                     (g.dirs.size() == 1 ? " run)" : " runs)"));
+  for (const Reference& r : p.references) titles.push_back(r.label + " = " + num(r.value));
+  return titles;
+}
+
+// How many legend entries fit side by side in a 560-px panel (1 to 3): an entry is its title
+// (about 6 px per character in DejaVu Sans 10) plus the line sample and spacing (about 70 px).
+size_t legend_columns(const CurvePanel& p) {
+  size_t widest = 0;
+  for (const std::string& t : legend_titles(p)) widest = std::max(widest, t.size());
+  const size_t entry_px = 6 * widest + 70;
+  return std::clamp<size_t>(540 / entry_px, 1, 3);
+}
+
 }  // namespace
 
 std::string curves_data(const std::vector<CurvePanel>& panels) {
@@ -125,11 +144,14 @@ std::string curves_data(const std::vector<CurvePanel>& panels) {
 std::string curves_script(const std::vector<CurvePanel>& panels, const std::string& format,
                           const std::string& image_name, const std::string& data_name,
                           const std::string& title) {
-  // The legend goes below each panel, three entries a row; every panel gets the same bottom
-  // margin so that the panels line up, and the figure grows with the legend.
+  // The legend goes below each panel, up to three entries a row, fewer when the entries are
+  // too wide for three to fit in a panel; every panel gets the same bottom margin so that the
+  // panels line up, and the figure grows with the legend.
+  size_t key_cols = 3;
+  for (const CurvePanel& p : panels) key_cols = std::min(key_cols, legend_columns(p));
   size_t key_rows = 1;
   for (const CurvePanel& p : panels)
-    key_rows = std::max(key_rows, (p.groups.size() + p.references.size() + 2) / 3);
+    key_rows = std::max(key_rows, (legend_titles(p).size() + key_cols - 1) / key_cols);
   const int width = 560 * static_cast<int>(panels.size()) + 40;
   const int height = 420 + 20 * static_cast<int>(key_rows);
   std::ostringstream s;
@@ -147,8 +169,8 @@ std::string curves_script(const std::vector<CurvePanel>& panels, const std::stri
       << " dynamic noenhanced font \"DejaVu Sans,10\" background \"#ffffff\"\n";
   s << "set output outfile\n"
     << "set grid lc rgb \"#dddddd\"\n"
-    << "set key below maxcols 3\n"
-    << "set bmargin " << num(5 + 1.5 * static_cast<double>(key_rows)) << "\n"
+    << "set key below maxcols " << key_cols << "\n"
+    << "set bmargin " << num(4 + static_cast<double>(key_rows)) << "\n"
     << "set format x \"%.1s%c\"\n"
     << "set autoscale xfix\n"  // the x axis ends at the last evaluation
     << "set xlabel \"t_env (env steps)\"\n"
@@ -166,24 +188,22 @@ std::string curves_script(const std::vector<CurvePanel>& panels, const std::stri
       s << "set autoscale y\n";
     else
       s << "set yrange " << style.yrange << "\n";
+    const std::vector<std::string> titles = legend_titles(p);
     std::vector<std::string> items;
     for (size_t k = 0; k < p.groups.size(); ++k, ++block) {
       const CurveGroup& g = p.groups[k];
       const std::string colour = quote(kColours[k % kNumColours]);
       const int dash = 1 + static_cast<int>(k / kNumColours);
       const std::string index = "datafile index " + std::to_string(block);
-      const std::string runs =
-          std::to_string(g.dirs.size()) + (g.dirs.size() == 1 ? " run" : " runs");
       items.push_back(index + " using 1:($2-$3):($2+$3) with filledcurves lc rgb " + colour +
                       " notitle");
       items.push_back(index + " using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt " +
-                      std::to_string(dash) + " lc rgb " + colour + " title " +
-                      quote(g.preset + " (" + runs + ")"));
+                      std::to_string(dash) + " lc rgb " + colour + " title " + quote(titles[k]));
     }
     for (size_t k = 0; k < p.references.size(); ++k) {
       const Reference& r = p.references[k];
       items.push_back(num(r.value) + " with lines lw 1.5 dt " + std::to_string(2 + k % 4) +
-                      " lc rgb \"#333333\" title " + quote(r.label + " = " + num(r.value)));
+                      " lc rgb \"#333333\" title " + quote(titles[p.groups.size() + k]));
     }
     s << "plot " << join(items, ", \\\n     ") << "\n";
   }

@@ -109,12 +109,25 @@ TEST(GnuplotCurves, ScriptDrawsBandsLinesLegendAndReferences) {
                        "rgb \"#1f77b4\" title \"areq (2 runs)\""));
   EXPECT_TRUE(
       contains(s, "0.97 with lines lw 1.5 dt 2 lc rgb \"#333333\" title \"planner = 0.97\""));
-  EXPECT_TRUE(contains(s, "set key below maxcols 3\nset bmargin 6.5\n"));  // one legend row
+  EXPECT_TRUE(contains(s, "set key below maxcols 3\nset bmargin 5\n"));  // one legend row
   // Seven presets and a reference: three legend rows, so 60 px taller and a deeper margin.
   const std::string many = curves_script({CurvePanel{"m", std::vector<CurveGroup>(7, a), {ref}}},
                                          "png", "c.png", "c.dat", "");
   EXPECT_TRUE(contains(many, "set terminal pngcairo size 600,480"));
-  EXPECT_TRUE(contains(many, "set bmargin 9.5\n"));
+  EXPECT_TRUE(contains(many, "set bmargin 7\n"));
+  // Titles too wide for three a row: 39 characters (6 px each + 70 px) fit one per row in a
+  // panel, so four entries take four rows and the margin grows to match (the legend would
+  // otherwise cover the axis label).
+  CurveGroup wide = a;
+  wide.preset = std::string(30, 'w');  // + " (2 runs)" = 39 characters
+  const std::string tall = curves_script({CurvePanel{"m", std::vector<CurveGroup>(3, wide), {ref}}},
+                                         "png", "c.png", "c.dat", "");
+  EXPECT_TRUE(contains(tall, "set key below maxcols 1\nset bmargin 8\n"));
+  EXPECT_TRUE(contains(tall, "set terminal pngcairo size 600,500"));
+  wide.preset = std::string(12, 'w');  // 21 characters: 196 px, two a row
+  EXPECT_TRUE(contains(curves_script({CurvePanel{"m", std::vector<CurveGroup>(3, wide), {ref}}},
+                                     "png", "c.png", "c.dat", ""),
+                       "set key below maxcols 2\nset bmargin 6\n"));
   EXPECT_TRUE(
       contains(curves_script({CurvePanel{"m", {a}, {}}}, "svg", "c.svg", "c.dat", "A \"B\""),
                "set multiplot layout 1,1 title \"A \\\"B\\\"\""));

@@ -191,7 +191,6 @@ std::string curves_script(const std::vector<CurvePanel>& panels, const std::stri
     const std::vector<std::string> titles = legend_titles(p);
     std::vector<std::string> items;
     for (size_t k = 0; k < p.groups.size(); ++k, ++block) {
-      const CurveGroup& g = p.groups[k];
       const std::string colour = quote(kColours[k % kNumColours]);
       const int dash = 1 + static_cast<int>(k / kNumColours);
       const std::string index = "datafile index " + std::to_string(block);

@@ -129,7 +129,9 @@ TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
     EXPECT_DOUBLE_EQ(c.td_lambda, w.td_lambda);
     EXPECT_DOUBLE_EQ(c.grad_norm_clip, w.grad_norm_clip);
     EXPECT_EQ(c.env.goal_dist_move_hints, *w.move_hints != '\0');
-    if (*w.move_hints) EXPECT_EQ(c.env.move_hints_paths, w.move_hints);
+    if (*w.move_hints) {
+      EXPECT_EQ(c.env.move_hints_paths, w.move_hints);
+    }
     // The rest of the observation is the paper's.
     EXPECT_FALSE(c.env.goal_dist_counts);
     EXPECT_FALSE(c.env.teammate_offsets);

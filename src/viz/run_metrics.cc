@@ -70,7 +70,9 @@ RunMetrics read_run(const std::string& dir, const std::string& file) {
     throw std::invalid_argument("run folder '" + dir + "' does not exist or is not a folder");
   const std::string path = (fs::path(dir) / file).string();
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw std::invalid_argument("cannot open '" + path + "' (expected a run folder)");
+  if (!in)
+    throw std::invalid_argument("cannot open '" + path + "' (expected a run folder with " + file +
+                                " in it)");
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
 
   RunMetrics run;

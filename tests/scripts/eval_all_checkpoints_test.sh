@@ -52,7 +52,8 @@ for row, line in zip(rows, lines):
     assert int(row["t_env"]) == int(line["checkpoint"]), (row, line)
     for key, value in row.items():
         if key != "t_env":
-            assert abs(float(value) - line[key]) <= 1e-12 * max(1.0, abs(line[key])), (key, row, line)
+            # The CSV has 10 significant digits ("%.10g", as metrics.csv).
+            assert abs(float(value) - line[key]) <= 1e-9 * max(1.0, abs(line[key])), (key, row, line)
 PY
 "$areq" plot "$out/run" --metrics-file eval_4.csv -o "$out/eval.png" >/dev/null ||
   fail "plot --metrics-file eval_4.csv"

@@ -16,11 +16,12 @@ struct SummaryArgs {
   std::vector<std::string> runs;
   double threshold = 0.9;
   std::string format = "md";
+  std::string metrics_file = "metrics.csv";
 };
 
 int run_summary(const SummaryArgs& a) {
   std::vector<RunMetrics> runs;
-  for (const std::string& dir : a.runs) runs.push_back(read_run(dir));
+  for (const std::string& dir : a.runs) runs.push_back(read_run(dir, a.metrics_file));
   const std::vector<PresetSummary> rows = summarize_runs(runs, a.threshold);
   std::cout << (a.format == "json" ? summary_json_lines(rows, a.threshold)
                                    : summary_markdown(rows, a.threshold));
@@ -39,6 +40,10 @@ Command add_summary_command(CLI::App& app) {
   sub->add_option("--threshold", a->threshold, "Success rate whose first reach is reported")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 1.0));
+  sub->add_option("--metrics-file", a->metrics_file,
+                  "File read in each run folder: metrics.csv or a CSV that `areq eval --csv` "
+                  "wrote there (e.g. eval_512.csv: the threshold's first reach on 512 episodes)")
+      ->capture_default_str();
   sub->add_option("--format", a->format, "md (a Markdown table) or json (one line per preset)")
       ->capture_default_str()
       ->check(CLI::IsMember({"md", "json"}));

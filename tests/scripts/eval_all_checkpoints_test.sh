@@ -64,6 +64,14 @@ printf 't_env,test_goals_found_mean,test_success_rate\n150,1,0.25\n250,2,0.75\n'
 for row in "150 0.25 0" "250 0.75 0" "150 1 0" "250 2 0"; do
   grep -q "^$row\$" "$out/hand.dat" || fail "no '$row' row in $(cat "$out/hand.dat")"
 done
+# summary reads it too: the first row at or above 0.5 is t_env 250, the last row's success 0.75.
+"$areq" summary "$out/run" --metrics-file hand.csv --threshold 0.5 --format json >"$out/sum.jsonl"
+python3 - "$out/sum.jsonl" <<'PY' || fail "summary --metrics-file hand.csv: $(cat "$out/sum.jsonl")"
+import json, sys
+j = json.loads(open(sys.argv[1]).read())
+assert j["t_env_first_reach_mean"] == 250, j
+assert j["test_success_rate_mean"] == 0.75, j
+PY
 if "$areq" plot "$out/run" --metrics-file nope.csv -o "$out/x.png" 2>"$out/err.txt"; then
   fail "a missing --metrics-file accepted"
 fi

@@ -18,10 +18,12 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// `eval --csv`: metrics.csv's t_env and test columns, so that `areq plot --metrics-file` reads it.
+// `eval --csv`: t_env, the number of test episodes (`test_episodes`: metrics.csv's `episodes`
+// counts training episodes), then metrics.csv's test columns, so that `areq plot` and `areq
+// summary` read it with --metrics-file. The test columns are keys of the JSON line.
 const std::vector<std::string>& eval_csv_columns() {
   static const std::vector<std::string> columns = {"t_env",
-                                                   "episodes",
+                                                   "test_episodes",
                                                    "test_goals_found_mean",
                                                    "test_success_rate",
                                                    "test_return_mean",
@@ -31,8 +33,8 @@ const std::vector<std::string>& eval_csv_columns() {
 }
 
 std::string eval_csv_row(long long t_env, const nlohmann::json& metrics) {
-  std::string row = std::to_string(t_env);
-  for (size_t i = 1; i < eval_csv_columns().size(); ++i)
+  std::string row = std::to_string(t_env) + "," + std::to_string(metrics.at("episodes").get<int>());
+  for (size_t i = 2; i < eval_csv_columns().size(); ++i)
     row += "," + format_metric_value(metrics.at(eval_csv_columns()[i]).get<double>());
   return row;
 }

@@ -46,10 +46,11 @@ import csv, json, sys
 lines = [json.loads(l) for l in open(sys.argv[1])]
 rows = list(csv.DictReader(open(sys.argv[2])))
 assert len(rows) == len(lines), (len(rows), len(lines))
-assert list(rows[0].keys()) == ["t_env", "episodes", "test_goals_found_mean", "test_success_rate",
+assert list(rows[0].keys()) == ["t_env", "test_episodes", "test_goals_found_mean", "test_success_rate",
                                 "test_return_mean", "test_ep_length_mean", "test_collisions_mean"]
 for row, line in zip(rows, lines):
     assert int(row["t_env"]) == int(line["checkpoint"]), (row, line)
+    assert int(row.pop("test_episodes")) == line["episodes"] == 4, (row, line)
     for key, value in row.items():
         if key != "t_env":
             # The CSV has 10 significant digits ("%.10g", as metrics.csv).

@@ -13,6 +13,7 @@ endif()
 option(AREQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(AREQ_ENV_ONLY "Build only the environment and config libraries and their tests (no LibTorch, no CLI)" OFF)
 option(AREQ_BUILD_TESTS "Build the tests" ON)
+option(AREQ_FUZZ "Build the libFuzzer targets (clang; with AREQ_ENV_ONLY; scripts/fuzz.sh)" OFF)
 
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
@@ -27,6 +28,18 @@ if(AREQ_SANITIZE)
                                                 -fno-sanitize-recover=undefined)
   target_link_options(areq_options INTERFACE -fsanitize=address,undefined)
 endif()
+if(AREQ_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "AREQ_FUZZ needs clang (libFuzzer): CXX=clang++ (scripts/fuzz.sh)")
+  endif()
+  target_compile_options(areq_options INTERFACE -fsanitize=fuzzer-no-link)
+endif()
+
+# common/: the failure contract shared by every layer (DESIGN §8): exit codes, durable file
+# writes, stop signals. Plain C++17.
+add_library(areq_common STATIC src/common/errors.cc src/common/file_io.cc src/common/stop_signal.cc)
+target_include_directories(areq_common PUBLIC src)
+target_link_libraries(areq_common PRIVATE areq_options)
 
 # env/: the GAP environment, plain C++17 (DESIGN §1-2).
 add_library(areq_env STATIC
@@ -39,7 +52,7 @@ add_library(areq_env STATIC
   src/env/worker_pool.cc
   src/env/env_pool.cc)
 target_include_directories(areq_env PUBLIC src)
-target_link_libraries(areq_env PUBLIC Threads::Threads nlohmann_json::nlohmann_json
+target_link_libraries(areq_env PUBLIC areq_common Threads::Threads nlohmann_json::nlohmann_json
                                PRIVATE areq_options)
 
 # config/: YAML configs and overrides.
@@ -108,15 +121,20 @@ if(NOT AREQ_ENV_ONLY)
   target_link_libraries(areq_nn PUBLIC ${TORCH_LIBRARIES} PRIVATE areq_options)
   add_library(areq_learn STATIC
     src/learn/episode_buffer.cc
+    src/learn/buffer_checkpoint.cc
     src/learn/obs_tensors.cc
     src/learn/q_learner.cc
     src/learn/td_targets.cc)
-  target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE areq_options)
+  find_package(ZLIB REQUIRED)  # buffer.bin's deflated body (learn/buffer_checkpoint.h)
+  target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE ZLIB::ZLIB
+                                                                              areq_options)
   # run/: training loop, evaluation, metrics, checkpoints (DESIGN §4-5).
   add_library(areq_run STATIC
     src/run/episode_runner.cc
     src/run/metrics_log.cc
     src/run/trainer.cc
+    src/run/trainer_state.cc
+    src/run/run_lock.cc
     src/run/threads.cc)
   # areq_viz: the trainer refreshes curves.png after each evaluation (viz/gnuplot_curves.h).
   target_link_libraries(areq_run PUBLIC areq_learn areq_viz ${CMAKE_DL_LIBS} PRIVATE areq_options)
@@ -152,7 +170,9 @@ set(AREQ_PYTHON AUTO CACHE STRING "Build the Python package areq: AUTO, ON or OF
 set_property(CACHE AREQ_PYTHON PROPERTY STRINGS AUTO ON OFF)
 add_subdirectory(src/python)
 
-if(AREQ_BUILD_TESTS)
+if(AREQ_FUZZ)
+  add_subdirectory(tests/fuzz)
+elseif(AREQ_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()

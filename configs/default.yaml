@@ -33,6 +33,7 @@ grad_norm_clip: 10.0
 target_update_interval: 200   # hard target update every this many gradient updates
 double_q: false               # pymarl's double Q (off: the paper's eq. 5-6)
 td_lambda: 0.0                # TD(lambda) targets, pymarl2's td_lambda (0: the paper's one-step eq. 5)
+nan_policy: stop              # non-finite loss/grad norm: stop (exit 3, no parameter touched) | skip_update
 
 # Replay and schedule
 buffer_size: 5000         # episodes
@@ -50,7 +51,8 @@ test_nepisode: 32         # greedy test episodes per evaluation (fixed, unseen s
 final_test_nepisode: 512  # after training: the final policy on this many test episodes -> final_eval.json (0: skip)
 log_interval: 10000       # env steps between progress lines
 save_interval: 100000     # env steps between checkpoints (0: only the final one)
-save_buffer: false        # include the replay buffer in checkpoints
+save_buffer: false        # include the replay buffer in checkpoints (only the newest checkpoint keeps it)
+keep_checkpoints: 0       # complete checkpoints kept, newest first (0: all; eval --all-checkpoints needs them)
 plot_curves: true         # redraw curves.png (gnuplot) in the run folder after each evaluation
 results_dir: results
 

@@ -36,6 +36,50 @@ import json
 import sys
 
 
+def fail(message):
+    """One line on stderr and exit code 2 (bad input), as every areq command."""
+    print(f"failures.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
+def is_cell(value, rows, cols):
+    return (isinstance(value, list) and len(value) == 2
+            and all(isinstance(x, int) and not isinstance(x, bool) for x in value)
+            and 0 <= value[0] < rows and 0 <= value[1] < cols)
+
+
+def record_problem(record):
+    """What makes a parsed JSON value not an episode record this script can read, or None."""
+    if not isinstance(record, dict):
+        return "expected a JSON object"
+    for key in ("grid", "agents", "goals", "steps"):
+        if not isinstance(record.get(key), list):
+            return f"'{key}' is missing or not a list"
+    grid = record["grid"]
+    if not grid or not all(isinstance(r, str) and r and len(r) == len(grid[0])
+                           and set(r) <= {"#", "."} for r in grid):
+        return "'grid' must be equal-length strings of '#' and '.'"
+    rows, cols = len(grid), len(grid[0])
+    agents, goals = record["agents"], record["goals"]
+    for key, cells in (("agents", agents), ("goals", goals)):
+        if not cells or not all(is_cell(c, rows, cols) for c in cells):
+            return f"'{key}' must be [row, col] cells inside the {rows}x{cols} grid"
+    for t, step in enumerate(record["steps"], 1):
+        if not isinstance(step, dict):
+            return f"step {t} is not an object"
+        if (not isinstance(step.get("agents"), list) or len(step["agents"]) != len(agents)
+                or not all(is_cell(c, rows, cols) for c in step["agents"])):
+            return f"step {t}: 'agents' must be {len(agents)} cells inside the grid"
+        collected = step.get("collected")
+        if (not isinstance(collected, list) or not all(
+                isinstance(g, int) and not isinstance(g, bool) and 0 <= g < len(goals)
+                for g in collected)):
+            return f"step {t}: 'collected' must be goal ids in [0, {len(goals)})"
+    if "fov" in record and not (isinstance(record["fov"], int) and record["fov"] >= 1):
+        return "'fov' must be an integer >= 1"
+    return None
+
+
 def path_distances(grid, source):
     """BFS over free cells ('#' is a wall) from source; returns {(row, col): steps}."""
     rows, cols = len(grid), len(grid[0])
@@ -89,9 +133,12 @@ def analyse(lines):
             continue
         try:
             record = json.loads(line)
-            grid, goals, steps = record["grid"], record["goals"], record["steps"]
-        except (ValueError, KeyError, TypeError) as e:
-            raise SystemExit(f"failures.py: line {number} is not an episode record ({e})")
+        except ValueError as e:
+            fail(f"line {number} is not an episode record (not JSON: {e})")
+        problem = record_problem(record)
+        if problem:
+            fail(f"line {number} is not an episode record ({problem})")
+        grid, goals, steps = record["grid"], record["goals"], record["steps"]
         episodes += 1
         collected_at = {}
         for t, step in enumerate(steps, 1):
@@ -126,6 +173,8 @@ def analyse(lines):
         def rank(values):  # 1 + how many goals have a strictly larger value than the left one
             return 1 + sum(v > values[left[0]] for v in values)
         one_left.append((t_last, d_last, steps_left, d_end, rank(start), rank(isolation)))
+    if episodes == 0:
+        fail("no episode records in the file")
     summary = {"episodes": episodes, "successes": successes,
                "failures_by_goals_left": counts(goals_left)}
     if one_left:
@@ -174,10 +223,12 @@ def main():
     parser.add_argument("records", help="episode records, one JSON object per line")
     args = parser.parse_args()
     try:
-        with open(args.records) as f:
+        with open(args.records, encoding="utf-8") as f:
             lines = f.readlines()
     except OSError as e:
-        raise SystemExit(f"failures.py: cannot read {args.records}: {e.strerror}")
+        fail(f"cannot read {args.records}: {e.strerror}")
+    except UnicodeDecodeError as e:
+        fail(f"{args.records} is not a text file of episode records (byte {e.start}: {e.reason})")
     json.dump(analyse(lines), sys.stdout)
     print()
 

@@ -13,6 +13,7 @@ function(areq_test_binary name folder)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${folder})
 endfunction()
 
+areq_test_binary(common_tests common areq_common areq_env)
 areq_test_binary(env_tests env areq_env)
 areq_test_binary(config_tests config areq_config)
 areq_test_binary(bench_tests bench areq_bench)
@@ -65,6 +66,18 @@ if(NOT AREQ_ENV_ONLY)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/eval_all_checkpoints_test.sh
                    $<TARGET_FILE:areq>)
   set_tests_properties(eval_all_checkpoints PROPERTIES LABELS learn TIMEOUT 300)
+  # The failure contract from the command line (DESIGN §8): signals, locks, damaged checkpoints,
+  # bad arguments, divergence, unwritable outputs; SIGKILL at random moments; a full disk.
+  add_test(NAME train_failures
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/train_failures_test.sh
+                   $<TARGET_FILE:areq> ${CMAKE_SOURCE_DIR})
+  add_test(NAME crash_soak
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/crash_soak_test.sh
+                   $<TARGET_FILE:areq> ${CMAKE_SOURCE_DIR} 12 1)
+  add_test(NAME disk_full
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/disk_full_test.sh $<TARGET_FILE:areq>)
+  set_tests_properties(train_failures crash_soak disk_full PROPERTIES LABELS failures
+                       TIMEOUT 600)
 endif()
 if(TARGET areq_python)
   add_subdirectory(python)

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/stop_signal.h"
 #include "config/run_config.h"
 #include "env/episode_record.h"
 #include "plan/solver.h"
@@ -77,12 +78,15 @@ int run_plan(const PlanOptions& opt) {
   run.planner.assignment.lns_iterations = opt.lns_iterations;
 
   std::vector<EpisodeRecord> records;
+  std::unique_ptr<JsonlWriter> writer;  // opened first: an unwritable path fails before solving
+  if (!opt.record.empty()) writer = std::make_unique<JsonlWriter>(opt.record);
+  install_stop_handlers();
   const std::vector<SolvedEpisode> eps =
-      solve_test_episodes(config.env, run, opt.record.empty() ? nullptr : &records);
-  if (!opt.record.empty()) {
-    JsonlWriter writer(opt.record);
-    for (const auto& r : records) writer.write_line(to_json_line(r));
-    writer.close();
+      solve_test_episodes(config.env, run, writer ? &records : nullptr);
+  throw_if_stop_requested(writer ? opt.record + " not written" : std::string("nothing written"));
+  if (writer) {
+    for (const auto& r : records) writer->write_line(to_json_line(r));
+    writer->close();
   }
 
   std::vector<double> ret, goals, success, length, collisions, solve_ms, solve_cpu_ms, makespan,

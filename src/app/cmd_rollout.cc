@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "app/commands.h"
+#include "common/stop_signal.h"
 #include "config/scenario_loader.h"
 #include "env/episode_record.h"
 #include "env/gap_env.h"
@@ -34,7 +35,10 @@ int run_rollout(const RolloutOptions& opt) {
   std::unique_ptr<JsonlWriter> writer;
   if (!opt.out.empty()) writer = std::make_unique<JsonlWriter>(opt.out);
   std::vector<int32_t> actions(static_cast<size_t>(config.n_agents));
+  install_stop_handlers();
   for (int e = 0; e < opt.episodes; ++e) {
+    throw_if_stop_requested("after " + std::to_string(e) + " of " + std::to_string(opt.episodes) +
+                            " episodes" + (writer ? "; " + opt.out + " not written" : ""));
     env.reset(derive_seed(opt.seed, 0, static_cast<uint64_t>(e)));
     Rng policy(derive_seed(opt.seed, kPolicyStream, static_cast<uint64_t>(e)));
     EpisodeRecorder recorder;

@@ -2,10 +2,12 @@
 // checkpoint on its fixed test episodes.
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
+#include "common/stop_signal.h"
 #include "config/run_config.h"
 #include "env/episode_record.h"
 #include "env/strings.h"
@@ -52,6 +54,11 @@ struct TrainOptions {
 
 // Trains to t_max and prints the final test metrics as one JSON line.
 int train_and_report(Trainer& trainer) {
+  if (trainer.complete()) {
+    std::cerr << "areq train: " << trainer.run_dir() << " is complete (t_env " << trainer.t_env()
+              << " = t_max, DONE); nothing to do (--set t_max=N trains it on)\n";
+    return 0;
+  }
   const RoundSummary s = trainer.run();
   std::cout << nlohmann::json({{"run", trainer.run_dir()},
                                {"test_success_rate", s.success_rate},
@@ -62,6 +69,7 @@ int train_and_report(Trainer& trainer) {
 }
 
 int run_train(const TrainOptions& opt) {
+  install_stop_handlers();
   if (!opt.resume.empty()) {
     if (!opt.scenario.empty() || opt.seed >= 0 || !opt.out.empty())
       throw ConfigError(
@@ -90,8 +98,9 @@ int run_train(const TrainOptions& opt) {
 
 struct EvalOptions {
   std::string run;
-  long long checkpoint = -1;
-  int episodes = -1;
+  static constexpr long long kUnset = std::numeric_limits<long long>::min();
+  long long checkpoint = kUnset;  // unset: the newest
+  long long episodes = kUnset;    // unset: the run's test_nepisode
   std::string record;
   std::string csv;  // also write the test metrics as CSV rows, one per checkpoint
   double epsilon = 0.0;
@@ -100,14 +109,21 @@ struct EvalOptions {
 };
 
 int run_eval(const EvalOptions& opt) {
+  if (opt.checkpoint != EvalOptions::kUnset && opt.checkpoint < 0)
+    throw ConfigError("--checkpoint " + std::to_string(opt.checkpoint) +
+                      " is invalid: expected the t_env of one of the run's checkpoints (>= 0), "
+                      "or no --checkpoint for the newest");
+  if (opt.episodes != EvalOptions::kUnset && (opt.episodes < 1 || opt.episodes > 100000000))
+    throw ConfigError("--episodes " + std::to_string(opt.episodes) +
+                      " is invalid: expected an integer in [1, 100000000]");
   RunConfig config = load_run_folder_config(opt.run);
   if (!opt.device.empty()) apply_resume_overrides({"device=" + opt.device}, config);
-  if (opt.all_checkpoints && (opt.checkpoint >= 0 || !opt.record.empty()))
+  if (opt.all_checkpoints && (opt.checkpoint != EvalOptions::kUnset || !opt.record.empty()))
     throw ConfigError(
         "--all-checkpoints evaluates every checkpoint; drop --checkpoint and --record (record "
         "one checkpoint at a time)");
   std::vector<std::string> checkpoints;
-  if (opt.checkpoint >= 0) {
+  if (opt.checkpoint != EvalOptions::kUnset) {
     const std::string ckpt =
         (fs::path(opt.run) / "checkpoints" / std::to_string(opt.checkpoint)).string();
     if (!fs::exists(fs::path(ckpt) / "trainer_state.json"))
@@ -121,17 +137,26 @@ int run_eval(const EvalOptions& opt) {
   }
   apply_thread_settings(config);
   QLearner learner(config, make_spec(config.env), run_device(config), 0);
-  const int episodes = opt.episodes > 0 ? opt.episodes : config.test_nepisode;
+  const int episodes =
+      opt.episodes != EvalOptions::kUnset ? static_cast<int>(opt.episodes) : config.test_nepisode;
+  // The output files are opened first, so that an unwritable path fails before any evaluation.
+  std::unique_ptr<JsonlWriter> record, csv;
+  if (!opt.record.empty()) record = std::make_unique<JsonlWriter>(opt.record);
+  if (!opt.csv.empty()) csv = std::make_unique<JsonlWriter>(opt.csv);
+  install_stop_handlers();
   std::vector<std::string> csv_lines = {join(eval_csv_columns(), ",")};
-  for (const std::string& ckpt : checkpoints) {
+  for (size_t i = 0; i < checkpoints.size(); ++i) {
+    const std::string& ckpt = checkpoints[i];
     learner.load(ckpt);
     std::vector<EpisodeRecord> records;
     const RoundSummary s =
-        evaluate(learner, config, episodes, opt.record.empty() ? nullptr : &records, opt.epsilon);
-    if (!opt.record.empty()) {
-      JsonlWriter writer(opt.record);
-      for (const auto& r : records) writer.write_line(to_json_line(r));
-      writer.close();
+        evaluate(learner, config, episodes, record ? &records : nullptr, opt.epsilon);
+    throw_if_stop_requested("after " + std::to_string(i) + " of " +
+                            std::to_string(checkpoints.size()) +
+                            " checkpoints; no file written (run eval again)");
+    if (record) {
+      for (const auto& r : records) record->write_line(to_json_line(r));
+      record->close();
     }
     nlohmann::json line = test_metrics_json(s);
     line["run"] = opt.run;
@@ -140,10 +165,9 @@ int run_eval(const EvalOptions& opt) {
     std::cout << line.dump() << std::endl;  // one line per checkpoint, as soon as it is known
     csv_lines.push_back(eval_csv_row(std::stoll(line["checkpoint"].get<std::string>()), line));
   }
-  if (!opt.csv.empty()) {  // written whole at the end (temporary file, then rename)
-    JsonlWriter writer(opt.csv);
-    for (const std::string& l : csv_lines) writer.write_line(l);
-    writer.close();
+  if (csv) {  // written whole at the end (temporary file, then rename)
+    for (const std::string& l : csv_lines) csv->write_line(l);
+    csv->close();
   }
   return 0;
 }

@@ -1,11 +1,15 @@
 // Entry point of the `areq` command-line tool: one binary, one subcommand per job.
 #include <malloc.h>
 
+#include <algorithm>
 #include <iostream>
 #include <map>
 #include <stdexcept>
+#include <string>
+#include <vector>
 
 #include "app/commands.h"
+#include "common/errors.h"
 
 // LibTorch allocates and frees tensors of megabytes in every update. By default glibc serves
 // those with mmap and returns them with munmap, so every update page-faults its memory in again;
@@ -15,6 +19,35 @@ void keep_freed_memory() {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   mallopt(M_TOP_PAD, 64 << 20);
+}
+
+// " (did you mean 'train'?)" when a known name is at most two edits from `name`, else "".
+std::string closest_name(const std::string& name,
+                         const std::map<std::string, areq::Command>& known) {
+  std::string best;
+  size_t best_distance = 3;
+  for (const auto& [candidate, command] : known) {
+    std::vector<size_t> row(candidate.size() + 1);  // Levenshtein distance, one row at a time
+    for (size_t j = 0; j <= candidate.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= name.size(); ++i) {
+      size_t diagonal = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= candidate.size(); ++j) {
+        const size_t above = row[j];
+        row[j] = std::min(
+            {row[j] + 1, row[j - 1] + 1, diagonal + (name[i - 1] == candidate[j - 1] ? 0 : 1)});
+        diagonal = above;
+      }
+    }
+    if (row.back() < best_distance) best_distance = row.back(), best = candidate;
+  }
+  return best.empty() ? std::string() : " (did you mean '" + best + "'?)";
+}
+
+std::string names_of(const std::map<std::string, areq::Command>& commands) {
+  std::string names;
+  for (const auto& [name, command] : commands) names += (names.empty() ? "" : ", ") + name;
+  return names;
 }
 
 int main(int argc, char** argv) {
@@ -32,16 +65,27 @@ int main(int argc, char** argv) {
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);
 #endif
+  if (argc > 1 && argv[1][0] != '-' && !commands.count(argv[1])) {
+    std::cerr << "areq: unknown subcommand '" << argv[1] << "'" << closest_name(argv[1], commands)
+              << " (subcommands: " << names_of(commands) << "; areq --help)\n";
+    return areq::kExitBadInput;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e);
+    // CLI11 prints the message; its own codes (105, 106, ...) become the contract's "bad input".
+    return app.exit(e) == 0 ? 0 : areq::kExitBadInput;
   }
   try {
     for (const auto* sub : app.get_subcommands()) return commands.at(sub->get_name())();
   } catch (const std::exception& e) {
-    std::cerr << "areq: error: " << e.what() << "\n";
-    return 2;
+    // One line (DESIGN §8): LibTorch appends a backtrace to its messages, which is dropped.
+    const int code = areq::exit_code_for(e);
+    const char* what = code == areq::kExitStopped    ? "areq: "
+                       : code == areq::kExitDiverged ? "areq: diverged: "
+                                                     : "areq: error: ";
+    std::cerr << what << areq::first_line(e.what()) << "\n";
+    return code;
   }
   return 0;
 }

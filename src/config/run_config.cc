@@ -98,6 +98,7 @@ const std::vector<Field>& fields() {
       field("target_update_interval", &RunConfig::target_update_interval),
       field("double_q", &RunConfig::double_q),
       field("td_lambda", &RunConfig::td_lambda),
+      field("nan_policy", &RunConfig::nan_policy),
       field("buffer_size", &RunConfig::buffer_size),
       field("batch_size", &RunConfig::batch_size),
       field("batch_size_run", &RunConfig::batch_size_run),
@@ -112,6 +113,7 @@ const std::vector<Field>& fields() {
       field("log_interval", &RunConfig::log_interval),
       field("save_interval", &RunConfig::save_interval),
       field("save_buffer", &RunConfig::save_buffer),
+      field("keep_checkpoints", &RunConfig::keep_checkpoints),
       field("plot_curves", &RunConfig::plot_curves),
       field("results_dir", &RunConfig::results_dir),
       field("torch_threads", &RunConfig::torch_threads),
@@ -303,17 +305,19 @@ RunConfig load_run_folder_config(const std::string& run_dir) {
 }
 
 void apply_resume_overrides(const std::vector<std::string>& overrides, RunConfig& config) {
-  // A new budget, and the settings that change how fast the run goes, not what it learns.
-  static const std::set<std::string> allowed = {"t_max",        "device",      "torch_threads",
-                                                "blas_threads", "env_threads", "plot_curves"};
+  // A new budget, the settings that change how fast the run goes, not what it learns, how many
+  // checkpoints it keeps, and what a non-finite loss does (nothing, unless the run diverges).
+  static const std::set<std::string> allowed = {
+      "t_max",       "device",      "torch_threads",    "blas_threads",
+      "env_threads", "plot_curves", "keep_checkpoints", "nan_policy"};
   for (const std::string& o : overrides) {
     std::string key;
     const YAML::Node value = parse_set_value(o, key);
     if (!allowed.count(key))
       throw ConfigError("--set " + o +
                         ": --resume accepts only --set t_max=N (a new budget for the run it "
-                        "continues), device and the thread settings torch_threads, "
-                        "blas_threads, env_threads and plot_curves; '" +
+                        "continues), device, the thread settings torch_threads, blas_threads, "
+                        "env_threads, and plot_curves, keep_checkpoints and nan_policy; '" +
                         key + "' would change that run");
     find_field(key)->read(config, value, "--set");
     validate_run_config(config, "--set");
@@ -352,6 +356,7 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   one_of("agent", c.agent, {"attention", "fc", "rnn"});
   one_of("mixer", c.mixer, {"qmix", "vdn", "qplex"});
   one_of("optimizer", c.optimizer, {"adam", "rmsprop"});
+  one_of("nan_policy", c.nan_policy, {"stop", "skip_update"});
   for (const auto& part : c.state_parts) one_of("state_parts", part, {"geodesic", "map"});
   if (c.state_parts.empty() && c.mixer != "vdn")
     fail("state_parts", "[]", "at least one of geodesic, map for the " + c.mixer + " mixer");
@@ -389,13 +394,15 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   if (c.epsilon_anneal_time < 0)
     fail("epsilon_anneal_time", std::to_string(c.epsilon_anneal_time), "an integer >= 0");
   positive("test_interval", static_cast<double>(c.test_interval));
-  if (c.test_nepisode < 0)
-    fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 0");
+  if (c.test_nepisode < 1)
+    fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 1");
   if (c.final_test_nepisode < 0)
     fail("final_test_nepisode", std::to_string(c.final_test_nepisode), "an integer >= 0");
   positive("log_interval", static_cast<double>(c.log_interval));
   if (c.save_interval < 0)
     fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");
+  if (c.keep_checkpoints < 0)
+    fail("keep_checkpoints", std::to_string(c.keep_checkpoints), "an integer >= 0 (0: keep all)");
   positive("torch_threads", c.torch_threads);
   positive("env_threads", c.env_threads);
   if (c.blas_threads < 0) fail("blas_threads", std::to_string(c.blas_threads), "an integer >= 0");

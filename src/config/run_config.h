@@ -48,6 +48,9 @@ struct RunConfig {
   int target_update_interval = 0;
   bool double_q = false;
   double td_lambda = 0;
+  // A non-finite loss or gradient norm (DESIGN §8): "stop" ends the run (exit code diverged)
+  // before the optimizer step; "skip_update" drops that update and counts it.
+  std::string nan_policy;
 
   // Replay and schedule.
   int buffer_size = 0;
@@ -67,6 +70,9 @@ struct RunConfig {
   int64_t log_interval = 0;
   int64_t save_interval = 0;
   bool save_buffer = false;
+  // How many complete checkpoints a run keeps (0: all, which `eval --all-checkpoints` needs).
+  // Only the newest checkpoint keeps its replay buffer, whatever this is.
+  int keep_checkpoints = 0;
   bool plot_curves = true;  // refresh RUN_DIR/curves.png after each evaluation (gnuplot)
   std::string results_dir;
 

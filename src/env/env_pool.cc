@@ -8,9 +8,12 @@ namespace areq {
 
 EnvPool::EnvPool(const ScenarioConfig& config, int num_envs, int num_threads, uint64_t seed)
     : seed_(seed), workers_(num_threads) {
-  if (num_envs < 1) {
+  // The upper bound keeps a typo (num_envs=10**9) from allocating until the machine runs out of
+  // memory: 65,536 envs of `huge` already take a few GB.
+  if (num_envs < 1 || num_envs > kMaxEnvs) {
     throw std::invalid_argument("num_envs = " + std::to_string(num_envs) +
-                                " is invalid: expected an integer >= 1");
+                                " is invalid: expected an integer in [1, " +
+                                std::to_string(kMaxEnvs) + "]");
   }
   for (int j = 0; j < num_envs; ++j) envs_.push_back(std::make_unique<GapEnv>(config));
   next_episode_.assign(static_cast<size_t>(num_envs), 0);

@@ -38,6 +38,8 @@ struct PoolBuffers {
 
 class EnvPool {
  public:
+  static constexpr int kMaxEnvs = 65536;
+  // num_envs in [1, kMaxEnvs], else std::invalid_argument naming it.
   EnvPool(const ScenarioConfig& config, int num_envs, int num_threads, uint64_t seed);
 
   const EnvSpec& spec() const { return envs_.front()->spec(); }

@@ -1,10 +1,13 @@
 // Episode records as JSON lines (DESIGN §2).
 #include "env/episode_record.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
+
+#include "common/file_io.h"
 
 namespace areq {
 
@@ -41,6 +44,39 @@ void EpisodeRecorder::set_last_q(const float* q, int n_agents, int n_actions) {
 
 namespace {
 
+// A JSON integer that fits an int, else invalid_argument naming `what` and the value as written.
+int checked_int(const json& v, const std::string& what) {
+  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > INT32_MAX) ||
+      (!v.is_number_unsigned() && (v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX)))
+    throw std::invalid_argument("'" + what + "' is " + v.dump().substr(0, 40) +
+                                ", expected an integer of at most 10 digits");
+  return static_cast<int>(v.get<int64_t>());
+}
+
+template <typename T>
+std::vector<T> checked_ints(const json& v, const std::string& what) {
+  if (!v.is_array()) throw std::invalid_argument("'" + what + "' must be an array of integers");
+  std::vector<T> out;
+  for (const json& x : v) out.push_back(static_cast<T>(checked_int(x, what)));
+  return out;
+}
+
+// Bytes outside printable ASCII as \xNN, so that an error about a binary file is readable text
+// (and valid UTF-8 for Python's exceptions).
+std::string printable(const std::string& text) {
+  std::string out;
+  for (unsigned char c : text) {
+    if (c >= 0x20 && c < 0x7f) {
+      out += static_cast<char>(c);
+    } else {
+      char buf[8];
+      std::snprintf(buf, sizeof(buf), "\\x%02x", c);
+      out += buf;
+    }
+  }
+  return out;
+}
+
 json cells_to_json(const std::vector<Cell>& cells) {
   json out = json::array();
   for (const Cell& c : cells) out.push_back({c.row, c.col});
@@ -53,7 +89,7 @@ std::vector<Cell> cells_from_json(const json& j, const std::string& key) {
   for (const json& c : j) {
     if (!c.is_array() || c.size() != 2 || !c[0].is_number_integer() || !c[1].is_number_integer())
       throw std::invalid_argument("'" + key + "' holds " + c.dump() + ", expected [row, col]");
-    out.push_back(Cell{c[0].get<int>(), c[1].get<int>()});
+    out.push_back(Cell{checked_int(c[0], key), checked_int(c[1], key)});
   }
   return out;
 }
@@ -97,7 +133,8 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
     EpisodeRecord r;
     r.seed = field(j, "seed").get<uint64_t>();
     r.grid = field(j, "grid").get<std::vector<std::string>>();
-    const int rows = field(j, "rows").get<int>(), cols = field(j, "cols").get<int>();
+    const int rows = checked_int(field(j, "rows"), "rows"),
+              cols = checked_int(field(j, "cols"), "cols");
     if (rows != r.rows() || cols != r.cols())
       throw std::invalid_argument("rows/cols (" + std::to_string(rows) + "x" +
                                   std::to_string(cols) + ") do not match the grid (" +
@@ -107,10 +144,10 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
     r.goals = cells_from_json(field(j, "goals"), "goals");
     for (const json& s : field(j, "steps")) {
       StepRecord step;
-      step.actions = field(s, "actions").get<std::vector<int32_t>>();
+      step.actions = checked_ints<int32_t>(field(s, "actions"), "actions");
       step.agents = cells_from_json(field(s, "agents"), "steps[].agents");
-      step.collected = field(s, "collected").get<std::vector<int>>();
-      step.collisions = field(s, "collisions").get<std::vector<int>>();
+      step.collected = checked_ints<int>(field(s, "collected"), "collected");
+      step.collisions = checked_ints<int>(field(s, "collisions"), "collisions");
       step.reward = field(s, "reward").get<double>();
       if (step.actions.size() != r.agents.size() || step.agents.size() != r.agents.size())
         throw std::invalid_argument("a step has " + std::to_string(step.actions.size()) +
@@ -129,16 +166,17 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
       r.steps.push_back(std::move(step));
     }
     r.terminated = field(j, "terminated").get<bool>();
-    if (auto it = j.find("fov"); it != j.end()) {  // optional: records before session 6 lack it
-      if (!it->is_number_integer() || it->get<int>() < 1 || it->get<int>() % 2 == 0)
+    if (auto it = j.find("fov"); it != j.end()) {  // optional: older records lack it
+      const int fov = checked_int(*it, "fov");
+      if (fov < 1 || fov % 2 == 0)
         throw std::invalid_argument("'fov' is " + it->dump() + ", expected an odd integer >= 1");
-      r.fov = it->get<int>();
+      r.fov = fov;
     }
     return r;
   } catch (const json::exception& e) {
-    throw std::invalid_argument(where + ": not a valid episode record: " + e.what());
+    throw std::invalid_argument(printable(where + ": not a valid episode record: " + e.what()));
   } catch (const std::invalid_argument& e) {
-    throw std::invalid_argument(where + ": not a valid episode record: " + e.what());
+    throw std::invalid_argument(printable(where + ": not a valid episode record: " + e.what()));
   }
 }
 
@@ -162,29 +200,41 @@ std::vector<EpisodeRecord> load_records(const std::string& path) {
 
 JsonlWriter::JsonlWriter(std::string path)
     : path_(std::move(path)), tmp_path_(path_ + ".tmp"), out_(tmp_path_, std::ios::trunc) {
-  if (!out_) throw std::runtime_error("cannot write '" + tmp_path_ + "'");
+  if (!out_) throw_io_error("cannot write", tmp_path_, errno ? errno : EACCES);
 }
 
-JsonlWriter::~JsonlWriter() {
-  try {
-    close();
-  } catch (...) {
-  }
+JsonlWriter::~JsonlWriter() { discard(); }
+
+void JsonlWriter::discard() {
+  if (closed_) return;
+  closed_ = true;
+  out_.close();
+  std::remove(tmp_path_.c_str());
 }
 
 void JsonlWriter::write_line(const std::string& line) {
   out_ << line << '\n';
-  if (!out_) throw std::runtime_error("write to '" + tmp_path_ + "' failed");
+  if (!out_) throw_io_error("write failed on", tmp_path_, errno ? errno : EIO);
 }
 
 void JsonlWriter::close() {
   if (closed_) return;
-  closed_ = true;
   out_.flush();
   const bool ok = static_cast<bool>(out_);
+  const int err = errno;
   out_.close();
-  if (!ok || std::rename(tmp_path_.c_str(), path_.c_str()) != 0)
-    throw std::runtime_error("could not finish writing '" + path_ + "'");
+  if (!ok) {
+    discard();
+    throw_io_error("could not finish writing", path_, err ? err : EIO);
+  }
+  closed_ = true;
+  try {
+    fsync_path(tmp_path_);
+    rename_durably(tmp_path_, path_);
+  } catch (...) {
+    std::remove(tmp_path_.c_str());
+    throw;
+  }
 }
 
 }  // namespace areq

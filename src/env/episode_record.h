@@ -66,16 +66,20 @@ struct NumberedRecord {
 std::vector<NumberedRecord> load_numbered_records(const std::string& path);
 std::vector<EpisodeRecord> load_records(const std::string& path);
 
-// Appends lines to a .jsonl file safely: everything is written to `path + ".tmp"` and renamed
-// onto `path` by close(), so an interrupted run never leaves a half-written file behind.
+// Appends lines to a .jsonl file safely: everything is written to `path + ".tmp"`, which close()
+// fsyncs and renames onto `path`; a writer destroyed without close() (an error, a stop signal)
+// removes its temporary file, so an interrupted command leaves neither a half-written nor an
+// empty file behind. Write failures are IoErrors naming the file.
 class JsonlWriter {
  public:
   explicit JsonlWriter(std::string path);
-  ~JsonlWriter();  // closes (renames) if close() was not called
+  ~JsonlWriter();  // discards the temporary file if close() was not called
   JsonlWriter(const JsonlWriter&) = delete;
   JsonlWriter& operator=(const JsonlWriter&) = delete;
   void write_line(const std::string& line);
   void close();
+  // Removes the temporary file without writing `path` (what the destructor does).
+  void discard();
 
  private:
   std::string path_, tmp_path_;

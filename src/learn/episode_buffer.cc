@@ -1,6 +1,9 @@
 // Episode replay buffer (DESIGN §4).
 #include "learn/episode_buffer.h"
 
+#include "common/file_io.h"
+#include "learn/buffer_checkpoint.h"
+
 #include <algorithm>
 #include <cstring>
 #include <stdexcept>
@@ -137,16 +140,27 @@ EpisodeBatch EpisodeBuffer::sample(int64_t batch_size, Rng& rng) const {
 }
 
 void EpisodeBuffer::save(const std::string& path) const {
-  torch::serialize::OutputArchive archive;
-  for (const auto& f : EpisodeBatch::fields()) archive.write(f.name, data_.*f.member);
-  std::vector<int64_t> counters = {next_, size_};
-  archive.write("counters", torch::tensor(counters, torch::kInt64));
-  std::vector<int64_t> committed(committed_.begin(), committed_.end());
-  archive.write("committed", torch::tensor(committed, torch::kInt64));
-  archive.save_to(path);
+  BufferRing ring;
+  ring.next = next_;
+  ring.size = size_;
+  const torch::Tensor lengths = data_.filled.sum(1).to(torch::kInt64);
+  for (int64_t s = 0; s < capacity_; ++s) {
+    if (!committed_[s]) continue;
+    ring.slots.push_back(s);
+    ring.lengths.push_back(lengths[s].item<int64_t>());
+  }
+  write_file_synced(path, encode_buffer(data_, ring));
 }
 
 void EpisodeBuffer::load(const std::string& path) {
+  const BufferRing ring = decode_buffer(read_file(path), data_, path);
+  next_ = ring.next;
+  size_ = ring.size;
+  std::fill(committed_.begin(), committed_.end(), 0);
+  for (int64_t s : ring.slots) committed_[s] = 1;
+}
+
+void EpisodeBuffer::load_torch_archive(const std::string& path) {
   torch::serialize::InputArchive archive;
   archive.load_from(path);
   auto read = [&](const char* key, torch::Tensor& dst) {

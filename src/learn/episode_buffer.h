@@ -70,9 +70,14 @@ class EpisodeBuffer {
   // The episodes in `slots`, cut to their longest (tests, the naive benchmark).
   EpisodeBatch gather(const std::vector<int64_t>& slots) const;
 
-  // Checkpointing: every tensor plus the ring counters.
+  // Checkpointing (learn/buffer_checkpoint.h): the committed episodes and the ring counters,
+  // compactly and losslessly, fsynced; IoError when the file cannot be written, ConfigError
+  // naming the file when it is damaged or of another buffer shape.
   void save(const std::string& path) const;
   void load(const std::string& path);
+  // Reads the torch-archive buffer.pt of checkpoints written before buffer.bin (every tensor
+  // whole), for resuming such runs.
+  void load_torch_archive(const std::string& path);
 
  private:
   EnvSpec spec_;

@@ -1,9 +1,13 @@
 // AREQ / QMIX / VDN / QPLEX updates (paper eq. 5-7; DESIGN §4).
 #include "learn/q_learner.h"
 
+#include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
+#include "common/errors.h"
+#include "common/file_io.h"
 #include "learn/td_targets.h"
 
 namespace areq {
@@ -195,6 +199,19 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   optimizer_->zero_grad();
   loss.backward();
   const double grad_norm = torch::nn::utils::clip_grad_norm_(params_, config_.grad_norm_clip);
+  const double loss_value = loss.item<double>();
+  // The NaN guard (DESIGN §8): a non-finite loss or gradient norm never reaches the parameters.
+  if (!std::isfinite(loss_value) || !std::isfinite(grad_norm)) {
+    optimizer_->zero_grad();
+    const std::string what =
+        std::string("non-finite ") + (std::isfinite(loss_value) ? "gradient norm" : "loss") +
+        " (loss " + std::to_string(loss_value) + ", gradient norm " + std::to_string(grad_norm) +
+        ") in update " + std::to_string(updates_ + 1);
+    if (config_.nan_policy != "skip_update") throw DivergedError(what);
+    LearnerStats skipped;
+    skipped.skipped = true;
+    return skipped;
+  }
   optimizer_->step();
   ++updates_;
   if (updates_ % config_.target_update_interval == 0) update_targets();
@@ -202,7 +219,7 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   LearnerStats stats;
   torch::NoGradGuard no_grad;
   const double cells = mask_sum.item<double>() * N;
-  stats.loss = loss.item<double>();
+  stats.loss = loss_value;
   stats.td_error_abs = td.abs().sum().item<double>() / cells;
   stats.q_taken_mean = (q_tot * mask.unsqueeze(0)).sum().item<double>() / cells;
   stats.target_mean = (targets * mask).sum().item<double>() / mask_sum.item<double>();
@@ -215,13 +232,40 @@ void QLearner::update_targets() {
   copy_module_state(*mixer_, *target_mixer_);
 }
 
+namespace {
+
+// Serialises to memory, then writes the file with write_file_synced: a full disk is an IoError
+// naming the file (LibTorch's own file writer throws from its destructor there, which aborts).
+void save_archive(torch::serialize::OutputArchive& archive, const std::string& path) {
+  std::ostringstream bytes;
+  archive.save_to(bytes);
+  write_file_synced(path, bytes.str());
+}
+
+// Loads one checkpoint file; a missing, damaged or mismatched file is a ConfigError naming it.
+template <typename Use>
+void load_archive(const std::string& path, const torch::Device& device, Use&& use) {
+  if (!std::filesystem::exists(path))
+    throw ConfigError("checkpoint file '" + path + "' is missing");
+  try {
+    torch::serialize::InputArchive archive;
+    archive.load_from(path, device);
+    use(archive);
+  } catch (const c10::Error& e) {
+    throw ConfigError("checkpoint file '" + path + "' is damaged or of another network (" +
+                      first_line(e.what_without_backtrace()) + ")");
+  }
+}
+
+}  // namespace
+
 void QLearner::save(const std::string& dir) const {
   namespace fs = std::filesystem;
   fs::create_directories(dir);
   auto save_module = [&](const torch::nn::Module& m, const std::string& name) {
     torch::serialize::OutputArchive archive;
     m.save(archive);
-    archive.save_to((fs::path(dir) / name).string());
+    save_archive(archive, (fs::path(dir) / name).string());
   };
   save_module(*agent_, "agent.pt");
   save_module(*target_agent_, "target_agent.pt");
@@ -229,36 +273,43 @@ void QLearner::save(const std::string& dir) const {
   save_module(*target_mixer_, "target_mixer.pt");
   torch::serialize::OutputArchive opt;
   optimizer_->save(opt);
-  opt.save_to((fs::path(dir) / "optimizer.pt").string());
+  save_archive(opt, (fs::path(dir) / "optimizer.pt").string());
   torch::serialize::OutputArchive counters;
   std::vector<int64_t> words = {updates_};
   for (int i = 0; i < 4; ++i) words.push_back(static_cast<int64_t>(rng_.state()[i]));
   counters.write("learner", torch::tensor(words, torch::kInt64));
-  counters.save_to((fs::path(dir) / "learner_state.pt").string());
+  save_archive(counters, (fs::path(dir) / "learner_state.pt").string());
 }
 
 void QLearner::load(const std::string& dir) {
   namespace fs = std::filesystem;
-  auto load_module = [&](torch::nn::Module& m, const std::string& name) {
-    torch::serialize::InputArchive archive;
-    archive.load_from((fs::path(dir) / name).string(), device_);
-    m.load(archive);
+  auto file = [&](const char* name) { return (fs::path(dir) / name).string(); };
+  auto load_module = [&](torch::nn::Module& m, const char* name) {
+    load_archive(file(name), device_, [&](torch::serialize::InputArchive& a) { m.load(a); });
   };
   load_module(*agent_, "agent.pt");
   load_module(*target_agent_, "target_agent.pt");
   load_module(*mixer_, "mixer.pt");
   load_module(*target_mixer_, "target_mixer.pt");
-  torch::serialize::InputArchive opt;
-  opt.load_from((fs::path(dir) / "optimizer.pt").string(), device_);
-  optimizer_->load(opt);
-  torch::serialize::InputArchive counters;
-  counters.load_from((fs::path(dir) / "learner_state.pt").string());
+  load_archive(file("optimizer.pt"), device_,
+               [&](torch::serialize::InputArchive& a) { optimizer_->load(a); });
   torch::Tensor words;
-  counters.read("learner", words);
+  load_archive(file("learner_state.pt"), torch::Device(torch::kCPU),
+               [&](torch::serialize::InputArchive& a) { a.read("learner", words); });
+  if (words.dim() != 1 || words.numel() != 5 || words.scalar_type() != torch::kInt64)
+    throw ConfigError("checkpoint file '" + file("learner_state.pt") +
+                      "' is damaged (expected 5 int64 counters)");
   updates_ = words[0].item<int64_t>();
   uint64_t state[4];
   for (int i = 0; i < 4; ++i) state[i] = static_cast<uint64_t>(words[1 + i].item<int64_t>());
   rng_.set_state(state);
+}
+
+bool QLearner::parameters_finite() const {
+  torch::NoGradGuard no_grad;
+  for (const torch::Tensor& p : params_)
+    if (!torch::isfinite(p).all().item<bool>()) return false;
+  return true;
 }
 
 }  // namespace areq

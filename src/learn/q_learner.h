@@ -26,6 +26,7 @@ namespace areq {
 
 struct LearnerStats {
   double loss = 0, td_error_abs = 0, q_taken_mean = 0, target_mean = 0, grad_norm = 0;
+  bool skipped = false;  // nan_policy skip_update dropped this update (the rest is 0)
 };
 
 AgentNetOptions agent_net_options(const RunConfig& config, const EnvSpec& spec);
@@ -37,7 +38,9 @@ class QLearner {
   QLearner(const RunConfig& config, const EnvSpec& spec, const torch::Device& device,
            uint64_t seed);
 
-  // One gradient update on a batch (on any device; moved to the learner's).
+  // One gradient update on a batch (on any device; moved to the learner's). A non-finite loss
+  // or gradient norm leaves every parameter as it was: with nan_policy "stop" it throws
+  // DivergedError (naming the update), with "skip_update" it returns stats with `skipped`.
   LearnerStats train(const EpisodeBatch& batch);
   // Copies the online networks into the targets.
   void update_targets();
@@ -64,9 +67,13 @@ class QLearner {
   int64_t updates() const { return updates_; }
   Rng& rng() { return rng_; }
 
-  // Networks, targets, optimizer, counters and RNG state into/from files under `dir`.
+  // Networks, targets, optimizer, counters and RNG state into/from files under `dir`, each
+  // file fsynced (IoError when it cannot be written); a missing or damaged file on load is a
+  // ConfigError naming it.
   void save(const std::string& dir) const;
   void load(const std::string& dir);
+  // Whether every online parameter is finite (checked before a checkpoint is written).
+  bool parameters_finite() const;
 
  private:
   RunConfig config_;

@@ -36,7 +36,7 @@ endif()
 message(STATUS "areq Python package: building for ${Python3_EXECUTABLE} (${Python3_VERSION})")
 
 # The static libraries are linked into a shared module.
-set_target_properties(areq_env areq_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
+set_target_properties(areq_common areq_env areq_config PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 set(package_dir ${CMAKE_BINARY_DIR}/python/areq)
 pybind11_add_module(areq_python MODULE areq_module.cc)

@@ -10,16 +10,9 @@
 #include "env/episode_record.h"
 #include "learn/episode_buffer.h"
 #include "learn/q_learner.h"
+#include "run/episode_stats.h"
 
 namespace areq {
-
-struct EpisodeStats {
-  double episode_return = 0;
-  int goals_found = 0;
-  bool success = false;
-  int length = 0;
-  int collisions = 0;
-};
 
 // Means over a set of episodes, as logged (DESIGN §4 metric names without prefix).
 struct RoundSummary {

@@ -1,12 +1,17 @@
 // metrics.csv / metrics.jsonl (DESIGN §4-5).
 #include "run/metrics_log.h"
 
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <iostream>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+
+#include "common/file_io.h"
+#include "env/scenario.h"  // ConfigError
 
 namespace areq {
 
@@ -16,6 +21,7 @@ const std::vector<std::string>& MetricsLog::default_columns() {
   static const std::vector<std::string> columns = {"t_env",
                                                    "episodes",
                                                    "updates",
+                                                   "skipped_updates",
                                                    "epsilon",
                                                    "test_goals_found_mean",
                                                    "test_success_rate",
@@ -49,34 +55,48 @@ std::string format_metric_value(double v) {
 }
 
 namespace {
-// Rewrites `path` keeping the header and the lines whose t_env (first field / key) <= limit.
+// Rewrites `path` keeping the header and the lines whose t_env (first field / key) <= limit. A
+// last line cut off by a kill mid-write is dropped; a damaged line before it is a ConfigError
+// naming the file and the line.
 void truncate_file(const fs::path& path, int64_t limit, bool csv) {
   if (!fs::exists(path)) return;
-  std::ifstream in(path);
+  std::vector<std::string> lines;
+  {
+    std::ifstream in(path);
+    for (std::string line; std::getline(in, line);)
+      if (!line.empty()) lines.push_back(line);
+  }
   std::ostringstream kept;
-  std::string line;
-  bool first = true;
-  while (std::getline(in, line)) {
-    if (line.empty()) continue;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const std::string& line = lines[i];
+    if (csv && i == 0) {
+      kept << line << "\n";
+      continue;
+    }
     double t = 0;
-    if (csv) {
-      if (first) {
-        kept << line << "\n";
-        first = false;
-        continue;
+    try {
+      if (csv) {
+        size_t used = 0;
+        const std::string first = line.substr(0, line.find(','));
+        t = std::stod(first, &used);
+        if (used != first.size() || line.find(',') == std::string::npos)
+          throw std::invalid_argument("not a row");
+      } else {
+        t = nlohmann::json::parse(line).at("t_env").get<double>();
       }
-      t = std::stod(line.substr(0, line.find(',')));
-    } else {
-      t = nlohmann::json::parse(line).at("t_env").get<double>();
+    } catch (const std::exception&) {
+      if (i + 1 == lines.size()) {
+        std::cerr << "areq train: note: " << path.string()
+                  << ": dropping its last line, cut off when the run was stopped\n";
+        break;
+      }
+      throw ConfigError(path.string() + ":" + std::to_string(i + 1) +
+                        ": not a metrics row; the file is damaged (the rows before the "
+                        "checkpoint are kept when it is repaired by hand)");
     }
     if (t <= static_cast<double>(limit)) kept << line << "\n";
   }
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << kept.str();
-  }
-  fs::rename(tmp, path);
+  write_file_atomically(path.string(), kept.str());
 }
 
 std::string header_line(const std::vector<std::string>& columns) {
@@ -103,17 +123,12 @@ void rebuild_csv(const fs::path& csv, const fs::path& jsonl,
     }
     text << "\n";
   }
-  const fs::path tmp = csv.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text.str();
-  }
-  fs::rename(tmp, csv);
+  write_file_atomically(csv.string(), text.str());
 }
 }  // namespace
 
 MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns, int64_t keep_until)
-    : columns_(std::move(columns)) {
+    : dir_(dir), columns_(std::move(columns)) {
   const fs::path csv_path = fs::path(dir) / "metrics.csv";
   const fs::path jsonl_path = fs::path(dir) / "metrics.jsonl";
   if (keep_until >= 0) {
@@ -129,7 +144,7 @@ MetricsLog::MetricsLog(const std::string& dir, std::vector<std::string> columns,
   const bool has_header = fs::exists(csv_path) && fs::file_size(csv_path) > 0;
   csv_.open(csv_path, std::ios::app);
   jsonl_.open(jsonl_path, std::ios::app);
-  if (!csv_ || !jsonl_) throw std::runtime_error("cannot write metrics in '" + dir + "'");
+  if (!csv_ || !jsonl_) throw_io_error("cannot write metrics in", dir, errno ? errno : EACCES);
   if (!has_header) csv_ << header_line(columns_) << "\n" << std::flush;
 }
 
@@ -145,6 +160,7 @@ void MetricsLog::write(const std::map<std::string, double>& row) {
   }
   csv_ << "\n" << std::flush;
   jsonl_ << j.dump() << "\n" << std::flush;
+  if (!csv_ || !jsonl_) throw_io_error("cannot append a metrics row in", dir_, errno ? errno : EIO);
 }
 
 }  // namespace areq

@@ -23,6 +23,7 @@ class MetricsLog {
   static const std::vector<std::string>& default_columns();
 
  private:
+  std::string dir_;
   std::vector<std::string> columns_;
   std::ofstream csv_, jsonl_;
 };

@@ -18,7 +18,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/errors.h"
+#include "common/file_io.h"
+#include "common/stop_signal.h"
 #include "config/yaml_values.h"
+#include "env/gap_env.h"
 #include "plan/test_episodes.h"  // the test seed stream, shared with `areq plan`
 #include "run/metrics_log.h"
 #include "run/threads.h"
@@ -54,13 +58,7 @@ std::string format_duration(double seconds) {
 }
 
 void write_text_atomically(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::trunc);
-    out << text;
-    if (!out) throw std::runtime_error("cannot write '" + tmp.string() + "'");
-  }
-  fs::rename(tmp, path);
+  areq::write_file_atomically(path.string(), text);
 }
 
 // Claims a new run folder: creates `config.yaml` with O_EXCL, which fails when the file exists
@@ -81,7 +79,31 @@ void claim_run_folder(const fs::path& run_dir, const std::string& config_yaml) {
   ::close(fd);
   write_text_atomically(path, config_yaml);
 }
+
+// A stale temporary checkpoint folder (checkpoints/N.tmp) of a run killed while writing it.
+void remove_temporary_checkpoints(const fs::path& run_dir) {
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(run_dir / "checkpoints", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > 4 && name.compare(name.size() - 4, 4, ".tmp") == 0)
+      fs::remove_all(entry.path(), ec);
+  }
+}
+
+// The t_env of a DONE marker, or -1 when it is absent or unreadable.
+int64_t done_t_env(const std::string& run_dir) {
+  std::ifstream in(done_marker(run_dir));
+  if (!in) return -1;
+  const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
+  return j.is_object() && j.contains("t_env") && j["t_env"].is_number_integer()
+             ? j["t_env"].get<int64_t>()
+             : -1;
+}
 }  // namespace
+
+std::string done_marker(const std::string& run_dir) {
+  return (fs::path(run_dir) / "DONE").string();
+}
 
 torch::Device run_device(const RunConfig& config) {
   if (config.device != "cuda") return torch::Device(torch::kCPU);
@@ -169,89 +191,137 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
       buffer_(make_spec(config.env), config.buffer_size),
       runner_(config.env, config.batch_size_run, config.env_threads, train_seed(config)),
       rng_(derive_seed(config.seed, kActStream, 0)) {
+  if (!resume) {
+    // A scenario whose episodes cannot start (a map without room for the agents and goals) fails
+    // here, before the run folder exists, not at the first reset inside run().
+    GapEnv probe(config_.env);
+    probe.reset(train_seed(config_));
+  }
   fs::create_directories(run_dir_);  // run_device (device_ above) has checked CUDA by now
-  if (resume) {
-    const std::string ckpt = latest_checkpoint(run_dir_);
-    if (ckpt.empty())
-      throw std::runtime_error("--resume " + run_dir_ + ": no checkpoint found in " + run_dir_ +
-                               "/checkpoints");
-    load_checkpoint(ckpt);
-    if (config_.t_max < t_env_)
-      throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
-                        " is below the checkpoint's t_env " + std::to_string(t_env_));
-  }
-  if (resume) {
-    // The resumed run's config, whose budget --set t_max=N may have changed.
-    write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
-  } else {
+  if (!resume) {
     claim_run_folder(run_dir_, run_config_to_yaml(config_));
+    lock_ = std::make_unique<RunLock>(run_dir_);
+    return;
   }
+  lock_ = std::make_unique<RunLock>(run_dir_);
+  remove_temporary_checkpoints(run_dir_);
+  const std::string ckpt = latest_checkpoint(run_dir_);
+  if (ckpt.empty()) {
+    if (!fs::exists(fs::path(run_dir_) / "config.yaml"))
+      throw ConfigError("--resume " + run_dir_ + ": not a run folder (no config.yaml)");
+    // Stopped before its first checkpoint: nothing of it is kept, so it starts again.
+    std::cerr << "areq train: " << run_dir_
+              << " has no complete checkpoint yet: starting the run from t_env 0\n";
+    for (const char* name : {"metrics.csv", "metrics.jsonl", "final_eval.json", "DONE"})
+      fs::remove(fs::path(run_dir_) / name);
+  } else {
+    load_checkpoint(ckpt);
+  }
+  if (config_.t_max < state_.t_env)
+    throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
+                      " is below the checkpoint's t_env " + std::to_string(state_.t_env) +
+                      " (--set t_max=N with N >= " + std::to_string(state_.t_env) +
+                      " to train it on)");
+  complete_ = state_.t_env >= config_.t_max && done_t_env(run_dir_) == state_.t_env;
+  if (!complete_) fs::remove(done_marker(run_dir_));  // a new budget: DONE again at its end
+  // The resumed run's config, whose budget --set t_max=N may have changed.
+  write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
 }
 
-void Trainer::save_checkpoint() {
-  const fs::path final_dir = fs::path(run_dir_) / "checkpoints" / std::to_string(t_env_);
+std::string Trainer::resume_hint() const {
+  const std::string last = latest_checkpoint(run_dir_);
+  return (last.empty() ? std::string("no checkpoint was written yet")
+                       : "the last good checkpoint is " + last) +
+         "; continue with: areq train --resume " + run_dir_;
+}
+
+void Trainer::save_checkpoint(bool scheduled) {
+  if (!learner_.parameters_finite())
+    throw DivergedError("a parameter became non-finite by t_env " + std::to_string(state_.t_env) +
+                        " (no checkpoint of it written); lower lr or grad_norm_clip");
+  const fs::path final_dir = fs::path(run_dir_) / "checkpoints" / std::to_string(state_.t_env);
   const fs::path tmp = final_dir.string() + ".tmp";
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  learner_.save(tmp.string());
-  if (config_.save_buffer) buffer_.save((tmp / "buffer.pt").string());
-  nlohmann::json state = {{"t_env", t_env_},
-                          {"episodes", episodes_},
-                          {"rounds", rounds_},
-                          {"last_test_t", last_test_t_},
-                          {"last_log_t", last_log_t_},
-                          {"last_save_t", t_env_},
-                          {"time_collect_s", time_collect_},
-                          {"time_env_s", time_env_},
-                          {"time_update_s", time_update_},
-                          {"time_eval_s", time_eval_},
-                          {"buffer_saved", config_.save_buffer}};
-  std::vector<std::string> words;
-  for (int i = 0; i < 4; ++i) words.push_back(std::to_string(rng_.state()[i]));
-  state["act_rng"] = words;
-  write_text_atomically(tmp / "trainer_state.json", state.dump(2) + "\n");
-  fs::remove_all(final_dir);
-  fs::rename(tmp, final_dir);
-  last_save_t_ = t_env_;
+  try {
+    fs::remove_all(tmp);
+    fs::create_directories(tmp);
+    learner_.save(tmp.string());
+    if (config_.save_buffer) buffer_.save((tmp / "buffer.bin").string());
+    TrainerState state = state_;
+    // A stop's checkpoint leaves the schedule (every save_interval from the last scheduled one)
+    // where it was, so that a stopped run checkpoints where the uninterrupted one does.
+    if (scheduled) state.last_save_t = state_.t_env;
+    state.buffer_saved = config_.save_buffer;
+    for (int i = 0; i < 4; ++i) state.act_rng[i] = rng_.state()[i];
+    // trainer_state.json last: a checkpoint folder is complete when it holds it.
+    write_file_synced((tmp / "trainer_state.json").string(), state.to_json().dump(2) + "\n");
+    fsync_path(tmp.string());
+    fs::remove_all(final_dir);
+    rename_durably(tmp.string(), final_dir.string());
+  } catch (const IoError& e) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);  // frees the space the partial checkpoint took
+    throw IoError("checkpoint at t_env " + std::to_string(state_.t_env) + " not written (" +
+                  e.what() + "); " + resume_hint() + " once the disk has room");
+  } catch (const fs::filesystem_error& e) {
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    throw IoError("checkpoint at t_env " + std::to_string(state_.t_env) + " not written (" +
+                  e.what() + "); " + resume_hint());
+  }
+  if (scheduled) state_.last_save_t = state_.t_env;
+  prune_checkpoints(final_dir.string());
+}
+
+void Trainer::prune_checkpoints(const std::string& newest) {
+  const std::vector<std::string> all = complete_checkpoints(run_dir_);
+  std::error_code ec;
+  for (size_t i = 0; i < all.size(); ++i) {
+    if (all[i] == newest) continue;
+    // Only the newest checkpoint needs the replay buffer (to resume exactly); the older ones
+    // keep their networks for `eval --all-checkpoints` unless keep_checkpoints drops them.
+    const bool beyond_keep = config_.keep_checkpoints > 0 &&
+                             all.size() - i > static_cast<size_t>(config_.keep_checkpoints);
+    if (beyond_keep) {
+      fs::remove_all(all[i], ec);
+    } else {
+      fs::remove(fs::path(all[i]) / "buffer.bin", ec);
+      fs::remove(fs::path(all[i]) / "buffer.pt", ec);
+    }
+  }
 }
 
 void Trainer::load_checkpoint(const std::string& dir) {
-  std::ifstream in(fs::path(dir) / "trainer_state.json");
-  const nlohmann::json state = nlohmann::json::parse(in);
+  const std::string state_path = (fs::path(dir) / "trainer_state.json").string();
+  state_ = TrainerState::parse(read_file(state_path), state_path);
   learner_.load(dir);
-  t_env_ = state.at("t_env").get<int64_t>();
-  episodes_ = state.at("episodes").get<int64_t>();
-  rounds_ = state.at("rounds").get<int64_t>();
-  last_test_t_ = state.at("last_test_t").get<int64_t>();
-  last_log_t_ = state.at("last_log_t").get<int64_t>();
-  last_save_t_ = state.at("last_save_t").get<int64_t>();
-  time_collect_ = state.at("time_collect_s").get<double>();
-  time_env_ = state.value("time_env_s", 0.0);  // absent in checkpoints of older versions
-  time_update_ = state.at("time_update_s").get<double>();
-  time_eval_ = state.at("time_eval_s").get<double>();
-  wall_before_ = time_collect_ + time_update_ + time_eval_;
-  uint64_t words[4];
-  for (int i = 0; i < 4; ++i) words[i] = std::stoull(state.at("act_rng")[i].get<std::string>());
-  rng_.set_state(words);
-  runner_.pool().set_next_episode(rounds_);
-  if (state.at("buffer_saved").get<bool>() && fs::exists(fs::path(dir) / "buffer.pt"))
-    buffer_.load((fs::path(dir) / "buffer.pt").string());
+  wall_before_ = state_.time_collect_s + state_.time_update_s + state_.time_eval_s;
+  rng_.set_state(state_.act_rng.data());
+  runner_.pool().set_next_episode(state_.rounds);
+  if (!state_.buffer_saved) return;
+  if (fs::exists(fs::path(dir) / "buffer.bin"))
+    buffer_.load((fs::path(dir) / "buffer.bin").string());
+  else if (fs::exists(fs::path(dir) / "buffer.pt"))
+    buffer_.load_torch_archive((fs::path(dir) / "buffer.pt").string());
+  else  // an older checkpoint (only the newest keeps its buffer) or a deleted file
+    std::cerr << "areq train: warning: checkpoint " << dir
+              << " has no replay buffer (only a run's newest checkpoint keeps it): the run goes "
+                 "on with an empty buffer, so it is no longer the exact continuation\n";
 }
 
 RoundSummary Trainer::run() {
+  if (complete_) return RoundSummary{};
   const std::string threads = apply_thread_settings(config_);
-  const bool resumed = t_env_ > 0 || rounds_ > 0;
-  MetricsLog log(run_dir_, MetricsLog::default_columns(), resumed ? last_test_t_ : -1);
+  TrainerState& st = state_;
+  const bool resumed = st.t_env > 0 || st.rounds > 0;
+  MetricsLog log(run_dir_, MetricsLog::default_columns(), resumed ? st.last_test_t : -1);
   if (options_.progress) {
     std::cerr << "areq train: " << config_.name << " on " << config_.env.name << ", seed "
               << config_.seed << ", " << threads << (resumed ? ", resumed at t_env " : "")
-              << (resumed ? std::to_string(t_env_) : std::string())
+              << (resumed ? std::to_string(st.t_env) : std::string())
               << "\n  run folder: " << run_dir_ << "\n";
   }
   const auto start = Clock::now();
-  std::vector<EpisodeStats> train_episodes;
-  LearnerStats stats_sum;
-  int64_t stats_count = 0, updates_at_log = learner_.updates(), t_at_log = t_env_;
+  int64_t updates_at_log = learner_.updates(), t_at_log = st.t_env;
   auto log_start = Clock::now();
   RoundSummary last_test;
   double last_test_success = -1;
@@ -260,28 +330,29 @@ RoundSummary Trainer::run() {
   auto evaluate_and_log = [&]() {
     const auto t0 = Clock::now();
     last_test = evaluate(learner_, config_, config_.test_nepisode, nullptr);
-    time_eval_ += seconds_since(t0);
+    st.time_eval_s += seconds_since(t0);
     last_test_success = last_test.success_rate;
-    const RoundSummary train = RoundSummary::of(train_episodes);
+    const RoundSummary train = RoundSummary::of(st.pending_episodes);
     const double dt = std::max(1e-9, seconds_since(log_start));
     std::map<std::string, double> row = {
-        {"t_env", double(t_env_)},
-        {"episodes", double(episodes_)},
+        {"t_env", double(st.t_env)},
+        {"episodes", double(st.episodes)},
         {"updates", double(learner_.updates())},
-        {"epsilon", epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
+        {"skipped_updates", double(st.skipped_updates)},
+        {"epsilon", epsilon_at(st.t_env, config_.epsilon_start, config_.epsilon_finish,
                                config_.epsilon_anneal_time)},
         {"test_goals_found_mean", last_test.goals_found_mean},
         {"test_success_rate", last_test.success_rate},
         {"test_return_mean", last_test.return_mean},
         {"test_ep_length_mean", last_test.ep_length_mean},
         {"test_collisions_mean", last_test.collisions_mean},
-        {"steps_per_s", double(t_env_ - t_at_log) / dt},
+        {"steps_per_s", double(st.t_env - t_at_log) / dt},
         {"updates_per_s", double(learner_.updates() - updates_at_log) / dt},
         {"wall_time_s", wall_before_ + seconds_since(start)},
-        {"time_collect_s", time_collect_},
-        {"time_env_s", time_env_},
-        {"time_update_s", time_update_},
-        {"time_eval_s", time_eval_}};
+        {"time_collect_s", st.time_collect_s},
+        {"time_env_s", st.time_env_s},
+        {"time_update_s", st.time_update_s},
+        {"time_eval_s", st.time_eval_s}};
     if (train.episodes > 0) {
       row["goals_found_mean"] = train.goals_found_mean;
       row["success_rate"] = train.success_rate;
@@ -289,15 +360,18 @@ RoundSummary Trainer::run() {
       row["ep_length_mean"] = train.ep_length_mean;
       row["collisions_mean"] = train.collisions_mean;
     }
-    if (stats_count > 0) {
-      row["loss"] = stats_sum.loss / stats_count;
-      row["td_error_abs"] = stats_sum.td_error_abs / stats_count;
-      row["q_taken_mean"] = stats_sum.q_taken_mean / stats_count;
-      row["target_mean"] = stats_sum.target_mean / stats_count;
-      row["grad_norm"] = stats_sum.grad_norm / stats_count;
+    const LearnerTally& l = st.pending_learner;
+    if (l.count > 0) {
+      row["loss"] = l.loss / l.count;
+      row["td_error_abs"] = l.td_error_abs / l.count;
+      row["q_taken_mean"] = l.q_taken_mean / l.count;
+      row["target_mean"] = l.target_mean / l.count;
+      row["grad_norm"] = l.grad_norm / l.count;
     }
     log.write(row);
-    last_test_t_ = t_env_;
+    st.last_test_t = st.t_env;
+    st.pending_episodes.clear();
+    st.pending_learner = LearnerTally{};
     if (plot_curves) {
       try {
         refresh_run_curves(run_dir_);
@@ -312,77 +386,99 @@ RoundSummary Trainer::run() {
   auto progress = [&]() {
     if (!options_.progress) return;
     const double dt = std::max(1e-9, seconds_since(log_start));
-    const double sps = double(t_env_ - t_at_log) / dt;
+    const double sps = double(st.t_env - t_at_log) / dt;
     const double ups = double(learner_.updates() - updates_at_log) / dt;
-    const double eta = sps > 0 ? double(config_.t_max - t_env_) / sps : -1;
+    const double eta = sps > 0 ? double(config_.t_max - st.t_env) / sps : -1;
     char line[256];
     std::snprintf(
         line, sizeof(line),
         "t_env %lld/%lld | %.0f env steps/s | %.2f updates/s | ETA %s | eps %.3f | "
         "test success %s",
-        static_cast<long long>(t_env_), static_cast<long long>(config_.t_max), sps, ups,
+        static_cast<long long>(st.t_env), static_cast<long long>(config_.t_max), sps, ups,
         format_duration(eta).c_str(),
-        epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
+        epsilon_at(st.t_env, config_.epsilon_start, config_.epsilon_finish,
                    config_.epsilon_anneal_time),
         last_test_success < 0 ? "-" : std::to_string(last_test_success).substr(0, 5).c_str());
     std::cerr << line << std::endl;
   };
 
-  if (last_test_t_ < 0) {  // the curve starts at t_env = 0
+  auto stop_with_checkpoint = [&]() {
+    if (!stop_requested()) return;
+    if (latest_checkpoint(run_dir_) !=
+        (fs::path(run_dir_) / "checkpoints" / std::to_string(st.t_env)).string())
+      save_checkpoint(/*scheduled=*/false);
+    throw StoppedBySignal("stopped by " + signal_name(stop_signal()) + " at t_env " +
+                          std::to_string(st.t_env) + ": " + resume_hint());
+  };
+
+  if (st.last_test_t < 0) {  // the curve starts at t_env = 0
     evaluate_and_log();
     progress();
   }
-  while (t_env_ < config_.t_max) {
-    const double eps = epsilon_at(t_env_, config_.epsilon_start, config_.epsilon_finish,
+  while (st.t_env < config_.t_max) {
+    const double eps = epsilon_at(st.t_env, config_.epsilon_start, config_.epsilon_finish,
                                   config_.epsilon_anneal_time);
     auto t0 = Clock::now();
     const double env_before = runner_.env_seconds();
     const std::vector<EpisodeStats> round =
         runner_.run_round(learner_, eps, rng_, &buffer_, nullptr);
-    time_collect_ += seconds_since(t0);
-    time_env_ += runner_.env_seconds() - env_before;
-    ++rounds_;
+    st.time_collect_s += seconds_since(t0);
+    st.time_env_s += runner_.env_seconds() - env_before;
+    ++st.rounds;
     for (const auto& e : round) {
-      t_env_ += e.length;
-      ++episodes_;
-      train_episodes.push_back(e);
+      st.t_env += e.length;
+      ++st.episodes;
+      st.pending_episodes.push_back(e);
     }
     if (buffer_.size() >= config_.batch_size) {
       t0 = Clock::now();
       for (int u = 0; u < config_.utd; ++u) {
-        const LearnerStats s = learner_.train(buffer_.sample(config_.batch_size, rng_));
-        stats_sum.loss += s.loss;
-        stats_sum.td_error_abs += s.td_error_abs;
-        stats_sum.q_taken_mean += s.q_taken_mean;
-        stats_sum.target_mean += s.target_mean;
-        stats_sum.grad_norm += s.grad_norm;
-        ++stats_count;
+        LearnerStats s;
+        try {
+          s = learner_.train(buffer_.sample(config_.batch_size, rng_));
+        } catch (const DivergedError& e) {
+          throw DivergedError(std::string(e.what()) + " at t_env " + std::to_string(st.t_env) +
+                              "; " + resume_hint() +
+                              " after lowering lr or grad_norm_clip, or set nan_policy: "
+                              "skip_update");
+        }
+        if (s.skipped) {
+          ++st.skipped_updates;
+          continue;
+        }
+        LearnerTally& l = st.pending_learner;
+        l.loss += s.loss;
+        l.td_error_abs += s.td_error_abs;
+        l.q_taken_mean += s.q_taken_mean;
+        l.target_mean += s.target_mean;
+        l.grad_norm += s.grad_norm;
+        ++l.count;
       }
-      time_update_ += seconds_since(t0);
+      st.time_update_s += seconds_since(t0);
     }
-    const bool finished = t_env_ >= config_.t_max;
-    if (t_env_ - last_test_t_ >= config_.test_interval || finished) {
-      evaluate_and_log();
-      train_episodes.clear();
-      stats_sum = LearnerStats{};
-      stats_count = 0;
-    }
-    if (t_env_ - last_log_t_ >= config_.log_interval || finished) {
+    const bool finished = st.t_env >= config_.t_max;
+    if (st.t_env - st.last_test_t >= config_.test_interval || finished) evaluate_and_log();
+    if (st.t_env - st.last_log_t >= config_.log_interval || finished) {
       progress();
-      last_log_t_ = t_env_;
-      t_at_log = t_env_;
+      st.last_log_t = st.t_env;
+      t_at_log = st.t_env;
       updates_at_log = learner_.updates();
       log_start = Clock::now();
     }
-    if ((config_.save_interval > 0 && t_env_ - last_save_t_ >= config_.save_interval) || finished)
-      save_checkpoint();
+    if ((config_.save_interval > 0 && st.t_env - st.last_save_t >= config_.save_interval) ||
+        finished)
+      save_checkpoint(/*scheduled=*/true);
+    stop_with_checkpoint();
   }
+  if (last_test.episodes == 0)  // resumed after the last checkpoint: its row, measured again
+    last_test = evaluate(learner_, config_, config_.test_nepisode, nullptr);
   // The final policy's test episodes, for the viewer.
   std::vector<EpisodeRecord> records;
   evaluate(learner_, config_, config_.test_nepisode, &records);
+  stop_with_checkpoint();
   fs::create_directories(fs::path(run_dir_) / "replays");
   JsonlWriter writer(
-      (fs::path(run_dir_) / "replays" / ("test_" + std::to_string(t_env_) + ".jsonl")).string());
+      (fs::path(run_dir_) / "replays" / ("test_" + std::to_string(st.t_env) + ".jsonl")).string());
   for (const auto& r : records) writer.write_line(to_json_line(r));
   writer.close();
   // The final policy on many test episodes: 32 give a success rate to about +-0.08 (one standard
@@ -392,9 +488,10 @@ RoundSummary Trainer::run() {
     const auto t0 = Clock::now();
     const RoundSummary final_test =
         evaluate(learner_, config_, config_.final_test_nepisode, nullptr);
+    stop_with_checkpoint();
     nlohmann::json j = test_metrics_json(final_test);
-    j["checkpoint"] = std::to_string(t_env_);
-    j["t_env"] = t_env_;
+    j["checkpoint"] = std::to_string(st.t_env);
+    j["t_env"] = st.t_env;
     write_text_atomically(fs::path(run_dir_) / "final_eval.json", j.dump(2) + "\n");
     if (options_.progress) {
       std::fprintf(stderr,
@@ -404,6 +501,11 @@ RoundSummary Trainer::run() {
                    seconds_since(t0));
     }
   }
+  write_text_atomically(
+      done_marker(run_dir_),
+      nlohmann::json({{"t_env", st.t_env}, {"wall_time_s", wall_before_ + seconds_since(start)}})
+              .dump() +
+          "\n");
   return last_test;
 }
 

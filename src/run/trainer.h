@@ -4,6 +4,7 @@
 // env steps (and at the start and the end); a metrics row per evaluation; atomic checkpoints.
 #pragma once
 
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -11,6 +12,8 @@
 #include "config/run_config.h"
 #include "env/episode_record.h"
 #include "run/episode_runner.h"
+#include "run/run_lock.h"
+#include "run/trainer_state.h"
 
 namespace areq {
 
@@ -48,22 +51,43 @@ struct TrainerOptions {
   bool progress = true;  // progress lines on stderr
 };
 
+// RUN_DIR/DONE: written (atomically) as the last act of a run that reached t_max, after its
+// replays and final_eval.json; holds {"t_env", "wall_time_s"}. A sweep's "done" is this file.
+std::string done_marker(const std::string& run_dir);
+
 class Trainer {
  public:
   // A new run in `run_dir` (created; config.yaml written; a ConfigError if the folder already
   // holds a run's config.yaml, even one written a moment ago by a run started at the same time),
   // or a resumed one when `resume` (its config.yaml rewritten: `config` may carry a new t_max,
-  // not below the checkpoint's t_env).
+  // not below the checkpoint's t_env). Either way the folder's lock (run/run_lock.h) is held
+  // until the Trainer is destroyed. Resuming a folder that has a config.yaml but no complete
+  // checkpoint yet starts that run from t_env 0; leftover temporary checkpoint folders
+  // (checkpoints/N.tmp) are removed.
   Trainer(const RunConfig& config, std::string run_dir, bool resume, TrainerOptions options = {});
+  // Whether the run had already finished when resumed (DONE for this t_max): run() then has
+  // nothing to do.
+  bool complete() const { return complete_; }
+  int64_t t_env() const { return state_.t_env; }
   // Trains to t_max, then plays the final policy's test episodes into replays/ and, when
-  // final_test_nepisode > 0, evaluates it on that many test episodes into final_eval.json.
-  // Returns the last test summary of metrics.csv (test_nepisode episodes).
+  // final_test_nepisode > 0, evaluates it on that many test episodes into final_eval.json, then
+  // writes DONE. Returns the last test summary of metrics.csv (test_nepisode episodes). A run
+  // killed during that final phase does it again when resumed.
+  //
+  // Failures (DESIGN §8), each with the last good checkpoint left intact:
+  //  - a stop signal (common/stop_signal.h) is honoured between collection rounds: a
+  //    checkpoint of that moment is written, then StoppedBySignal;
+  //  - a non-finite loss or gradient norm (nan_policy: stop): DivergedError naming t_env;
+  //  - a checkpoint that cannot be written: IoError (its temporary folder removed).
   RoundSummary run();
   const std::string& run_dir() const { return run_dir_; }
 
  private:
-  void save_checkpoint();
+  // A checkpoint of this moment; `scheduled` (save_interval or the end) moves the schedule on.
+  void save_checkpoint(bool scheduled);
+  void prune_checkpoints(const std::string& newest);
   void load_checkpoint(const std::string& dir);
+  std::string resume_hint() const;
 
   RunConfig config_;
   std::string run_dir_;
@@ -73,9 +97,10 @@ class Trainer {
   EpisodeBuffer buffer_;
   EpisodeRunner runner_;
   Rng rng_;
-  int64_t t_env_ = 0, episodes_ = 0, rounds_ = 0;
-  int64_t last_test_t_ = -1, last_log_t_ = 0, last_save_t_ = 0;
-  double time_collect_ = 0, time_env_ = 0, time_update_ = 0, time_eval_ = 0, wall_before_ = 0;
+  std::unique_ptr<RunLock> lock_;
+  TrainerState state_;
+  double wall_before_ = 0;
+  bool complete_ = false;
 };
 
 }  // namespace areq

@@ -253,5 +253,20 @@ TEST(Determinism, PoolBadActionThrowsAndLeavesBuffersUntouched) {
   expect_same_buffers(pool.buffers(), twin.buffers(), "after 30 more steps");
 }
 
+// A pool size out of range is refused before anything is allocated, naming the value and the
+// range (num_envs=10**9 from Python would otherwise allocate until the machine runs out).
+TEST(Determinism, PoolSizeOutOfRangeIsRefused) {
+  const ScenarioConfig c = pool_config();
+  for (int bad : {0, -3, EnvPool::kMaxEnvs + 1, 1000000000}) {
+    try {
+      EnvPool pool(c, bad, 1, 1);
+      FAIL() << bad << " accepted";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()), "num_envs = " + std::to_string(bad) +
+                                           " is invalid: expected an integer in [1, 65536]");
+    }
+  }
+}
+
 }  // namespace
 }  // namespace areq

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "common/errors.h"
 #include "env/episode_record.h"
 #include "env/gap_env.h"
 #include "env/rng.h"
@@ -187,6 +188,19 @@ TEST(EpisodeRecord, MalformedLinesNameWhereAndWhat) {
   EXPECT_TRUE(contains(msg(base + R"("terminated":false,"fov":4})"),
                        "'fov' is 4, expected an odd integer >= 1"));
   EXPECT_TRUE(contains(msg(base + R"("terminated":false,"fov":"11"})"), "'fov' is \"11\""));
+  // A number too large for an int is named as written, not wrapped around.
+  EXPECT_TRUE(
+      contains(msg(R"({"seed":1,"rows":3567587328,"cols":2,"grid":[".."],"agents":[],"goals":[],)"
+                   R"("steps":[],"terminated":false})"),
+               "'rows' is 3567587328, expected an integer of at most 10 digits"));
+  EXPECT_TRUE(contains(
+      msg(R"({"seed":1,"rows":1,"cols":2,"grid":[".."],"agents":[[0,99999999999]],"goals":[],)"
+          R"("steps":[],"terminated":false})"),
+      "'agents' is 99999999999"));
+  // Binary garbage is named with its bytes escaped: the message is printable ASCII.
+  const std::string garbage = msg(std::string("\xff\xfe\x01{\x80", 5));
+  EXPECT_TRUE(contains(garbage, "file.jsonl:9: not a valid episode record")) << garbage;
+  for (unsigned char c : garbage) EXPECT_TRUE(c >= 0x20 && c < 0x7f) << garbage;
 }
 
 // load_records names the file and the 1-based line of a truncated record; blank lines are
@@ -226,6 +240,25 @@ TEST(EpisodeRecord, LoadRecordsNamesLineOfTruncatedRecord) {
         return std::string();
       }(),
       "cannot open episode file"));
+}
+
+// A JsonlWriter destroyed without close() (an error or a stop on the way) leaves neither PATH
+// nor PATH.tmp; one that cannot create its file is an IoError naming it.
+TEST(EpisodeRecord, JsonlWriterLeavesNothingWhenNotClosed) {
+  const std::string path = temp_path("abandoned.jsonl");
+  std::remove(path.c_str());
+  {
+    JsonlWriter w(path);
+    w.write_line("{}");
+  }
+  EXPECT_FALSE(std::ifstream(path).good());
+  EXPECT_FALSE(std::ifstream(path + ".tmp").good());
+  try {
+    JsonlWriter w("/no/such/folder/x.jsonl");
+    FAIL() << "opened a file in a missing folder";
+  } catch (const IoError& e) {
+    EXPECT_TRUE(contains(e.what(), "/no/such/folder/x.jsonl.tmp")) << e.what();
+  }
 }
 
 // JsonlWriter writes to PATH.tmp and renames it onto PATH on close.

@@ -6,9 +6,12 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <set>
 #include <vector>
 
+#include "common/files.h"
+#include "env/scenario.h"
 #include "learn/episode_buffer.h"
 
 namespace areq {
@@ -179,23 +182,18 @@ TEST(EpisodeBuffer, SaveLoadRoundTrip) {
   for (int id = 0; id < 6; ++id) write_episode(a, s, id, 1 + id % 4);
   a.reserve();  // slot 2 reserved, not committed: size 3, next slot 3
   ASSERT_EQ(a.size(), 3);
-  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_roundtrip.pt";
+  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_roundtrip.bin";
   a.save(path.string());
 
   EpisodeBuffer b(s, 4);
-  write_episode(b, s, 9, 2);
+  for (int id = 0; id < 4; ++id) write_episode(b, s, 10 + id, 4);  // every slot, other values
   b.load(path.string());
   EXPECT_EQ(b.size(), 3);
-  const EpisodeBatch ga = a.gather({0, 1, 2, 3}), gb = b.gather({0, 1, 2, 3});
-  EXPECT_TRUE(torch::equal(ga.local_map, gb.local_map));
-  EXPECT_TRUE(torch::equal(ga.local_goals, gb.local_goals));
-  EXPECT_TRUE(torch::equal(ga.goal_count, gb.goal_count));
-  EXPECT_TRUE(torch::equal(ga.goal_dist, gb.goal_dist));
-  EXPECT_TRUE(torch::equal(ga.state, gb.state));
-  EXPECT_TRUE(torch::equal(ga.actions, gb.actions));
-  EXPECT_TRUE(torch::equal(ga.reward, gb.reward));
-  EXPECT_TRUE(torch::equal(ga.terminated, gb.terminated));
-  EXPECT_TRUE(torch::equal(ga.filled, gb.filled));
+  // Every tensor of the committed slots, padding included, bit for bit (slot 2 is reserved: its
+  // contents are never read, so the file does not hold them).
+  const EpisodeBatch ga = a.gather({0, 1, 3}), gb = b.gather({0, 1, 3});
+  for (const auto& f : EpisodeBatch::fields())
+    EXPECT_TRUE(torch::equal(ga.*f.member, gb.*f.member)) << f.name;
   // The ring counters and the committed set: same samples, same next slot.
   Rng ra(4), rb(4);
   for (int k = 0; k < 5; ++k) {
@@ -207,6 +205,65 @@ TEST(EpisodeBuffer, SaveLoadRoundTrip) {
   }
   EXPECT_EQ(a.reserve(), 3);
   EXPECT_EQ(b.reserve(), 3);
+  fs::remove(path);
+}
+
+// buffer.bin holds the committed episodes only: an empty buffer's file is a few hundred bytes and
+// one episode more adds about what that episode's real steps take, not the ring's capacity.
+TEST(EpisodeBuffer, CheckpointScalesWithTheEpisodesItHolds) {
+  const EnvSpec s = tiny_spec();
+  const fs::path dir = fs::path(::testing::TempDir()) / "areq_buffer_sizes";
+  fs::create_directories(dir);
+  auto size_with = [&](int episodes, int capacity) {
+    EpisodeBuffer b(s, capacity);
+    for (int id = 0; id < episodes; ++id) write_episode(b, s, id, 3);
+    const fs::path path = dir / ("b" + std::to_string(episodes) + "_" + std::to_string(capacity));
+    b.save(path.string());
+    return static_cast<double>(fs::file_size(path));
+  };
+  const double empty_small = size_with(0, 4), empty_big = size_with(0, 4000);
+  const double one = size_with(1, 4000), ten = size_with(10, 4000);
+  EXPECT_LT(empty_big, 2000.0);
+  EXPECT_LT(std::abs(empty_big - empty_small), 50.0);  // the capacity costs nothing
+  EXPECT_GT(ten, one);
+  // One 3-step episode's raw tensors take 4 * (T+1 rows of observations and state) bytes and
+  // more; its file share stays below that raw size.
+  const double raw_episode =
+      4.0 * 4 *
+      (s.n_agents * (s.local_map_size() + s.local_goals_size() + s.goal_dist_size()) +
+       s.state_size());
+  EXPECT_LT((ten - one) / 9.0, raw_episode);
+  fs::remove_all(dir);
+}
+
+// A truncated, corrupted or foreign buffer file is a ConfigError naming the file; a buffer of
+// another capacity is refused with both shapes.
+TEST(EpisodeBuffer, ADamagedCheckpointIsNamed) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer a(s, 4);
+  for (int id = 0; id < 4; ++id) write_episode(a, s, id, 2 + id % 3);
+  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_damaged.bin";
+  a.save(path.string());
+  const std::string good = test::read_text(path);
+  auto expect_error = [&](const std::string& bytes, const std::string& part, int capacity = 4) {
+    std::ofstream(path, std::ios::binary | std::ios::trunc) << bytes;
+    EpisodeBuffer b(s, capacity);
+    try {
+      b.load(path.string());
+      FAIL() << "loaded: " << part;
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path.string()), std::string::npos) << msg;
+      EXPECT_NE(msg.find(part), std::string::npos) << msg;
+    }
+  };
+  expect_error(good.substr(0, good.size() - 20), "damaged");
+  std::string flipped = good;
+  flipped[flipped.size() - 30] ^= 0x5a;
+  expect_error(flipped, "damaged");
+  expect_error("not a buffer at all", "not a buffer checkpoint");
+  expect_error(good.substr(0, 12), "truncated");
+  expect_error(good, "another scenario or buffer_size", 8);
   fs::remove(path);
 }
 

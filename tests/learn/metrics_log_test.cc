@@ -35,6 +35,34 @@ TEST(MetricsLog, ResumeDropsRowsAfterTheCheckpoint) {
   fs::remove_all(dir);
 }
 
+// A kill in the middle of a row leaves a cut-off last line: a resume drops it (it lies past the
+// checkpoint anyway) instead of refusing the file; a damaged line before the last is named.
+TEST(MetricsLog, ResumeDropsACutOffLastLineAndNamesADamagedOne) {
+  const fs::path dir = fresh_dir("cut");
+  {
+    MetricsLog log(dir.string(), {"t_env", "a"});
+    for (double t : {0.0, 100.0}) log.write({{"t_env", t}, {"a", t / 10}});
+  }
+  const std::string jsonl = test::read_text(dir / "metrics.jsonl");
+  test::write_text(dir / "metrics.jsonl", jsonl + R"({"t_env":200,"a")");
+  test::write_text(dir / "metrics.csv", test::read_text(dir / "metrics.csv") + "20");
+  {
+    MetricsLog log(dir.string(), {"t_env", "a"}, /*keep_until=*/100);
+    log.write({{"t_env", 200.0}, {"a", 2.0}});
+  }
+  EXPECT_EQ(test::read_text(dir / "metrics.csv"), "t_env,a\n0,0\n100,10\n200,2\n");
+  EXPECT_EQ(test::read_text(dir / "metrics.jsonl"), jsonl + R"({"a":2.0,"t_env":200.0})" + "\n");
+  test::write_text(dir / "metrics.jsonl", "{broken\n" + jsonl);
+  try {
+    MetricsLog log(dir.string(), {"t_env", "a"}, /*keep_until=*/100);
+    FAIL() << "a damaged first line was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("metrics.jsonl:1: not a metrics row"), std::string::npos)
+        << e.what();
+  }
+  fs::remove_all(dir);
+}
+
 TEST(MetricsLog, ResumeWithNewColumnsRewritesTheCsvByName) {
   const fs::path dir = fresh_dir("columns");
   {

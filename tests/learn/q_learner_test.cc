@@ -9,12 +9,14 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <memory>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "common/errors.h"
 #include "config/run_config.h"
 #include "learn/q_learner.h"
 
@@ -565,6 +567,76 @@ TEST(QLearnerCheckpoint, SaveThenLoadRestoresNetworksOptimizerAndCounters) {
   EXPECT_EQ(sa.loss, sb.loss);
   expect_same_parameters(*a, *b, "after one more update");
   EXPECT_EQ(b->updates(), 4);
+  fs::remove_all(dir);
+}
+
+// The NaN guard (DESIGN §8): a batch whose reward is NaN makes the loss NaN; with nan_policy
+// stop the update throws DivergedError naming the update, with skip_update it is dropped; either
+// way no parameter, no Adam moment and no counter moves (the next finite update is the same as
+// on a learner that never saw the bad batch but drew the same member subsets).
+TEST(QLearnerNanGuard, ANonFiniteLossNeverReachesTheParameters) {
+  for (const std::string policy : {"stop", "skip_update"}) {
+    SCOPED_TRACE(policy);
+    const RunConfig config = small_config("areq", {"nan_policy=" + policy});
+    const EnvSpec spec = make_spec(config.env);
+    torch::manual_seed(7);
+    const EpisodeBatch good = random_batch(spec, {3, 2});
+    EpisodeBatch bad = clone_batch(good);
+    bad.reward[0][1] = std::nanf("");
+    auto a = make_learner(config, 5), b = make_learner(config, 5);
+    a->train(good);
+    b->train(good);
+    if (policy == "stop") {
+      try {
+        a->train(bad);
+        FAIL() << "no DivergedError";
+      } catch (const DivergedError& e) {
+        EXPECT_NE(std::string(e.what()).find("non-finite loss"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("in update 2"), std::string::npos) << e.what();
+      }
+    } else {
+      const LearnerStats skipped = a->train(bad);
+      EXPECT_TRUE(skipped.skipped);
+    }
+    EXPECT_EQ(a->updates(), 1);
+    EXPECT_TRUE(a->parameters_finite());
+    expect_same_parameters(*a, *b, "after the bad batch");
+    b->draw_subsets();  // the bad update drew its member subsets: the same draw on b
+    const LearnerStats sa = a->train(good), sb = b->train(good);
+    EXPECT_EQ(sa.loss, sb.loss);
+    expect_same_parameters(*a, *b, "after one more good update");
+  }
+}
+
+// A checkpoint file that is missing, truncated or zeroed is a one-line ConfigError naming it.
+TEST(QLearnerCheckpoint, ADamagedFileIsNamed) {
+  const RunConfig config = small_config("areq");
+  auto a = make_learner(config, 1);
+  const fs::path dir = fs::path(::testing::TempDir()) / "areq_qlearner_damaged";
+  fs::remove_all(dir);
+  a->save(dir.string());
+  const std::string agent = (dir / "agent.pt").string();
+  const auto size = fs::file_size(agent);
+  auto expect_named = [&](const std::string& what) {
+    auto b = make_learner(config, 2);
+    try {
+      b->load(dir.string());
+      FAIL() << what << ": loaded";
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find("'" + agent + "'"), std::string::npos) << what << ": " << msg;
+      EXPECT_EQ(msg.find('\n'), std::string::npos) << what << ": " << msg;
+    }
+  };
+  fs::resize_file(agent, size / 2);
+  expect_named("truncated");
+  {
+    std::ofstream out(agent, std::ios::binary | std::ios::trunc);
+    out << std::string(size, '\0');
+  }
+  expect_named("zeroed");
+  fs::remove(agent);
+  expect_named("missing");
   fs::remove_all(dir);
 }
 

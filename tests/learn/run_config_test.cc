@@ -254,6 +254,14 @@ TEST(RunConfig, BadValuesNameTheKey) {
   EXPECT_TRUE(contains(msg, "-3"));
   msg = set_error("areq", {"blas_threads=-1"});
   EXPECT_TRUE(contains(msg, "blas_threads"));
+  // No test episodes would log a success rate of 0 that was never measured.
+  msg = set_error("areq", {"test_nepisode=0"});
+  EXPECT_TRUE(contains(msg, "test_nepisode = 0 is invalid: expected an integer >= 1")) << msg;
+  msg = set_error("areq", {"nan_policy=ignore"});
+  EXPECT_TRUE(contains(msg, "nan_policy")) << msg;
+  EXPECT_TRUE(contains(msg, "stop | skip_update")) << msg;
+  msg = set_error("areq", {"keep_checkpoints=-1"});
+  EXPECT_TRUE(contains(msg, "keep_checkpoints")) << msg;
   msg = set_error("areq", {"env.n_agents=0"});
   EXPECT_TRUE(contains(msg, "n_agents"));
   // The VDN mixer uses no state, so an empty state_parts is fine there.

@@ -4,10 +4,12 @@
 // newest checkpoint is found by number; a new run refuses a folder that holds a run.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -17,7 +19,9 @@
 #include <thread>
 #include <vector>
 
+#include "common/errors.h"
 #include "common/files.h"
+#include "common/stop_signal.h"
 #include "config/run_config.h"
 #include "run/metrics_log.h"
 #include "run/trainer.h"
@@ -288,9 +292,10 @@ bool timing_column(const std::string& name) {
          name.rfind("time_", 0) == 0;
 }
 
-// A run stopped after its first checkpoint and resumed (with another env_threads) ends exactly
-// like the run that never stopped: same metrics rows (t_env, episodes, updates, epsilon, test and
-// training statistics, loss), same final counters and RNG state, same final networks.
+// A run stopped by a signal after its first collection round and resumed (with another env_threads)
+// ends exactly like the run that never stopped: same metrics rows (t_env, episodes, updates,
+// epsilon, test and training statistics, loss), same final counters and RNG state, same final
+// networks.
 TEST(TrainerResume, ContinuesEveryCounterAndMatchesTheUninterruptedRun) {
   const RunConfig config = tiny_config(
       "areq", {"t_max=600", "batch_size_run=2", "test_interval=200", "log_interval=200",
@@ -298,21 +303,20 @@ TEST(TrainerResume, ContinuesEveryCounterAndMatchesTheUninterruptedRun) {
                "mixing_embed_dim=8", "hypernet_embed=16", "target_update_interval=5"});
   const fs::path a = test_dir("_a"), b = test_dir("_b");
   Trainer(config, a.string(), false, TrainerOptions{false}).run();
-  Trainer(config, b.string(), false, TrainerOptions{false}).run();
-
-  // Keep only b's first checkpoint, as if it had crashed right after writing it.
-  const std::vector<int64_t> steps = checkpoint_steps(b);
+  // b stops after its first collection round (a stop signal: a checkpoint of that moment).
+  install_stop_handlers();
+  std::raise(SIGUSR1);
+  EXPECT_THROW(Trainer(config, b.string(), false, TrainerOptions{false}).run(), StoppedBySignal);
+  clear_stop_request();
+  const std::vector<int64_t> steps = checkpoint_steps(a);
   ASSERT_GE(steps.size(), 3u) << "expected checkpoints every ~200 of 600 steps";
-  EXPECT_EQ(checkpoint_steps(a), steps);
-  for (size_t i = 1; i < steps.size(); ++i)
-    fs::remove_all(b / "checkpoints" / std::to_string(steps[i]));
-  const fs::path first = b / "checkpoints" / std::to_string(steps[0]);
-  ASSERT_EQ(latest_checkpoint(b.string()), first.string());
+  const fs::path first = latest_checkpoint(b.string());
+  ASSERT_EQ(checkpoint_steps(b).size(), 1u);
   const nlohmann::json at_first = read_json(first / "trainer_state.json");
-  EXPECT_EQ(at_first.at("t_env").get<int64_t>(), steps[0]);
-  EXPECT_GE(steps[0], 200);
+  EXPECT_EQ(at_first.at("t_env").get<int64_t>(), checkpoint_steps(b)[0]);
   EXPECT_GT(at_first.at("episodes").get<int64_t>(), 0);
-  EXPECT_TRUE(fs::exists(first / "buffer.pt"));
+  EXPECT_LT(at_first.at("t_env").get<int64_t>(), steps[0]);
+  EXPECT_TRUE(fs::exists(first / "buffer.bin"));
 
   // Resumed as the CLI does it, from config.yaml, with two env workers instead of one: a
   // speed setting, so the continued run is the same.
@@ -348,8 +352,9 @@ TEST(TrainerResume, ContinuesEveryCounterAndMatchesTheUninterruptedRun) {
   EXPECT_EQ(jsonl_rows(a / "metrics.jsonl"), ma.rows.size());
   EXPECT_EQ(jsonl_rows(b / "metrics.jsonl"), mb.rows.size());
 
-  const std::vector<int64_t> final_steps = checkpoint_steps(a);
-  EXPECT_EQ(checkpoint_steps(b), final_steps);
+  std::vector<int64_t> final_steps = checkpoint_steps(a);
+  final_steps.insert(final_steps.begin(), at_first.at("t_env").get<int64_t>());
+  EXPECT_EQ(checkpoint_steps(b), final_steps);  // a's and the stop's
   const fs::path last_a = latest_checkpoint(a.string()), last_b = latest_checkpoint(b.string());
   ASSERT_FALSE(last_a.empty());
   EXPECT_EQ(last_a.filename().string(), last_b.filename().string());
@@ -436,14 +441,15 @@ TEST(TrainerResume, LatestCheckpointIsTheLargestCompleteOne) {
   fs::remove_all(dir);
 }
 
-TEST(TrainerResume, ResumeWithoutCheckpointIsAnError) {
+TEST(TrainerResume, ResumeOfAFolderWithoutARunIsAnError) {
   const fs::path dir = test_dir();
   const RunConfig config = tiny_config("areq", {"t_max=100"});
   try {
     Trainer(config, dir.string(), /*resume=*/true, TrainerOptions{false});
     FAIL() << "no error";
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("no checkpoint"), std::string::npos) << e.what();
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a run folder (no config.yaml)"), std::string::npos)
+        << e.what();
   }
   fs::remove_all(dir);
 }
@@ -476,7 +482,7 @@ TEST(TrainerFolder, ANewRunRefusesAFolderThatHoldsARun) {
     EXPECT_NE(what.find("--resume"), std::string::npos) << what;
   }
   EXPECT_EQ(test::read_text(dir / "config.yaml"), yaml);
-  EXPECT_EQ(file_names(dir), std::vector<std::string>{"config.yaml"});
+  EXPECT_EQ(file_names(dir), (std::vector<std::string>{"config.yaml", "train.lock"}));
   fs::remove_all(dir);
 }
 
@@ -505,8 +511,203 @@ TEST(TrainerFolder, OfRunsStartedTogetherIntoOneFolderExactlyOneGetsIt) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(claimed.load(), 1);
   EXPECT_EQ(refused.load(), kRuns - 1);
-  EXPECT_EQ(file_names(dir), std::vector<std::string>{"config.yaml"});
+  EXPECT_EQ(file_names(dir), (std::vector<std::string>{"config.yaml", "train.lock"}));
   fs::remove_all(dir);
+}
+
+// ---- failures (DESIGN §8) ----
+
+// Every non-timing cell of two metrics.csv files is equal.
+void expect_same_metrics(const fs::path& a, const fs::path& b) {
+  const Csv ma = read_csv(a / "metrics.csv"), mb = read_csv(b / "metrics.csv");
+  ASSERT_EQ(ma.header, mb.header);
+  ASSERT_EQ(ma.rows.size(), mb.rows.size());
+  for (size_t r = 0; r < ma.rows.size(); ++r) {
+    for (size_t c = 0; c < ma.header.size(); ++c) {
+      if (!timing_column(ma.header[c]))
+        EXPECT_EQ(ma.rows[r][c], mb.rows[r][c]) << "row " << r << " column " << ma.header[c];
+    }
+  }
+}
+
+RunConfig stop_test_config(std::vector<std::string> extra = {}) {
+  std::vector<std::string> overrides = {
+      "t_max=600",         "batch_size_run=2",        "test_interval=200",
+      "log_interval=200",  "save_interval=0",         "save_buffer=true",
+      "embed_dim=16",      "rnn_hidden_dim=16",       "mixing_embed_dim=8",
+      "hypernet_embed=16", "target_update_interval=5"};
+  overrides.insert(overrides.end(), extra.begin(), extra.end());
+  return tiny_config("areq", overrides);
+}
+
+// A stop signal is honoured after the collection round it arrives in: a checkpoint of that
+// moment (between two evaluations, with the round's episodes and updates pending for the next
+// metrics row) is written, StoppedBySignal says where and how to continue, and the run resumed
+// from it — stopped twice — logs exactly the rows of the run that never stopped.
+TEST(TrainerStop, ASignalCheckpointsAndTheResumedRunMatchesTheUninterruptedOne) {
+  // Evaluations at 0, 300 and 600: both stops fall between two of them.
+  const RunConfig config = stop_test_config({"test_interval=300"});
+  const fs::path a = test_dir("_a"), b = test_dir("_b");
+  Trainer(config, a.string(), false, TrainerOptions{false}).run();
+  install_stop_handlers();
+  std::vector<int64_t> stopped_at;
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    std::unique_ptr<Trainer> t;
+    if (attempt == 0)
+      t = std::make_unique<Trainer>(config, b.string(), false, TrainerOptions{false});
+    else
+      t = std::make_unique<Trainer>(load_resolved_config((b / "config.yaml").string()), b.string(),
+                                    true, TrainerOptions{false});
+    if (attempt < 2) std::raise(attempt == 0 ? SIGTERM : SIGUSR1);
+    try {
+      t->run();
+      EXPECT_EQ(attempt, 2) << "the run ignored the signal";
+    } catch (const StoppedBySignal& e) {
+      clear_stop_request();
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(attempt == 0 ? "SIGTERM" : "SIGUSR1"), std::string::npos) << msg;
+      EXPECT_NE(msg.find("areq train --resume " + b.string()), std::string::npos) << msg;
+      EXPECT_EQ(exit_code_for(e), kExitStopped);
+      stopped_at.push_back(t->t_env());
+      const fs::path ckpt = b / "checkpoints" / std::to_string(t->t_env());
+      EXPECT_EQ(latest_checkpoint(b.string()), ckpt.string()) << msg;
+      const nlohmann::json state = read_json(ckpt / "trainer_state.json");
+      EXPECT_FALSE(state.at("pending_episodes").empty()) << "stopped between evaluations";
+      EXPECT_TRUE(fs::exists(ckpt / "buffer.bin"));
+      EXPECT_FALSE(fs::exists(b / "DONE"));
+    }
+  }
+  ASSERT_EQ(stopped_at.size(), 2u);
+  EXPECT_GT(stopped_at[1], stopped_at[0]);
+  EXPECT_TRUE(fs::exists(b / "DONE"));
+  expect_same_metrics(a, b);
+  // Only the newest checkpoint keeps the replay buffer.
+  const std::vector<std::string> all = complete_checkpoints(b.string());
+  ASSERT_EQ(all.size(), 3u);  // the two stops and the end
+  EXPECT_FALSE(fs::exists(fs::path(all[0]) / "buffer.bin"));
+  EXPECT_FALSE(fs::exists(fs::path(all[1]) / "buffer.bin"));
+  EXPECT_TRUE(fs::exists(fs::path(all[2]) / "buffer.bin"));
+  fs::remove_all(a);
+  fs::remove_all(b);
+}
+
+// A run stopped during its final phase (after the last checkpoint, before DONE) does that phase
+// again when resumed, without training or logging more; a complete run resumed has nothing to
+// do; a run whose folder holds config.yaml but no checkpoint yet starts from t_env 0 as if new.
+TEST(TrainerResume, TheFinalPhaseIsRedoneAndACompleteRunIsLeftAlone) {
+  const RunConfig config = stop_test_config({"final_test_nepisode=4", "t_max=300"});
+  const fs::path dir = test_dir(), fresh = test_dir("_fresh");
+  Trainer(config, dir.string(), false, TrainerOptions{false}).run();
+  const std::string final_eval = test::read_text(dir / "final_eval.json");
+  const std::string metrics = test::read_text(dir / "metrics.csv");
+  const nlohmann::json done = read_json(dir / "DONE");
+  ASSERT_FALSE(final_eval.empty());
+  EXPECT_EQ(done.at("t_env").get<int64_t>(), checkpoint_steps(dir).back());
+
+  fs::remove(dir / "DONE");
+  fs::remove(dir / "final_eval.json");
+  fs::remove_all(dir / "replays");
+  fs::create_directories(dir / "checkpoints" / "100.tmp");  // a half-written checkpoint
+  {
+    Trainer resumed(config, dir.string(), true, TrainerOptions{false});
+    EXPECT_FALSE(resumed.complete());
+    EXPECT_FALSE(fs::exists(dir / "checkpoints" / "100.tmp"));
+    resumed.run();
+  }
+  EXPECT_EQ(test::read_text(dir / "final_eval.json"), final_eval);
+  EXPECT_EQ(test::read_text(dir / "metrics.csv"), metrics);
+  EXPECT_TRUE(fs::exists(dir / "DONE"));
+  EXPECT_FALSE(fs::is_empty(dir / "replays"));
+
+  Trainer again(config, dir.string(), true, TrainerOptions{false});
+  EXPECT_TRUE(again.complete());
+  EXPECT_EQ(again.run().episodes, 0);
+  EXPECT_EQ(test::read_text(dir / "metrics.csv"), metrics);
+
+  // config.yaml only (a run that failed or was killed before its first checkpoint).
+  { Trainer claimed(config, fresh.string(), false, TrainerOptions{false}); }
+  {
+    Trainer started(config, fresh.string(), true, TrainerOptions{false});
+    EXPECT_EQ(started.t_env(), 0);
+    started.run();
+  }
+  EXPECT_EQ(test::read_text(fresh / "final_eval.json"), final_eval);
+  expect_same_metrics(dir, fresh);
+  fs::remove_all(dir);
+  fs::remove_all(fresh);
+}
+
+// keep_checkpoints: K keeps the K newest complete checkpoints; 0 keeps them all.
+TEST(TrainerCheckpoints, KeepCheckpointsKeepsTheNewest) {
+  const fs::path all = test_dir("_all"), kept = test_dir("_kept");
+  Trainer(stop_test_config({"save_interval=100"}), all.string(), false, TrainerOptions{false})
+      .run();
+  Trainer(stop_test_config({"save_interval=100", "keep_checkpoints=2"}), kept.string(), false,
+          TrainerOptions{false})
+      .run();
+  const std::vector<int64_t> every = checkpoint_steps(all);
+  ASSERT_GE(every.size(), 5u);
+  EXPECT_EQ(checkpoint_steps(kept), (std::vector<int64_t>{every[every.size() - 2], every.back()}));
+  expect_same_metrics(all, kept);
+  fs::remove_all(all);
+  fs::remove_all(kept);
+}
+
+// Two Trainers of one folder at once: the second fails at once naming the first's process.
+TEST(TrainerFolder, ARunFolderInUseIsLocked) {
+  const RunConfig config = stop_test_config();
+  const fs::path dir = test_dir();
+  Trainer first(config, dir.string(), false, TrainerOptions{false});
+  try {
+    Trainer second(config, dir.string(), true, TrainerOptions{false});
+    FAIL() << "the second Trainer got the folder";
+  } catch (const ConfigError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("is in use by process " + std::to_string(::getpid())), std::string::npos)
+        << msg;
+    EXPECT_NE(msg.find("train.lock"), std::string::npos) << msg;
+  }
+  fs::remove_all(dir);
+}
+
+// nan_policy: stop — a diverging run (lr 1e10) stops before the optimizer step with
+// DivergedError naming t_env and the last good checkpoint, which it leaves as it was and writes
+// no other. skip_update — the same run goes on, counts what it skipped, and every parameter of
+// its checkpoints is finite.
+TEST(TrainerNanGuard, ADivergingRunStopsAndKeepsItsLastGoodCheckpoint) {
+  const fs::path dir = test_dir(), skip = test_dir("_skip");
+  Trainer(stop_test_config({"t_max=200", "save_interval=100"}), dir.string(), false,
+          TrainerOptions{false})
+      .run();
+  const std::vector<int64_t> before = checkpoint_steps(dir);
+  const fs::path last = latest_checkpoint(dir.string());
+  const std::string agent = test::read_text(last / "agent.pt");
+  RunConfig diverging = stop_test_config({"t_max=2000", "save_interval=100", "lr=1e10"});
+  try {
+    Trainer(diverging, dir.string(), true, TrainerOptions{false}).run();
+    FAIL() << "lr 1e10 did not diverge";
+  } catch (const DivergedError& e) {
+    const std::string msg = e.what();
+    EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("at t_env"), std::string::npos) << msg;
+    EXPECT_NE(msg.find("the last good checkpoint is " + last.string()), std::string::npos) << msg;
+    EXPECT_EQ(exit_code_for(e), kExitDiverged);
+  }
+  EXPECT_EQ(checkpoint_steps(dir), before);
+  EXPECT_EQ(test::read_text(last / "agent.pt"), agent);
+
+  RunConfig skipping = diverging;
+  skipping.nan_policy = "skip_update";
+  Trainer(skipping, skip.string(), false, TrainerOptions{false}).run();
+  const Csv csv = read_csv(skip / "metrics.csv");
+  EXPECT_GT(csv.value(csv.rows.size() - 1, "skipped_updates"), 0.0);
+  QLearner learner(skipping, make_spec(skipping.env), torch::kCPU, 0);
+  for (const std::string& ckpt : complete_checkpoints(skip.string())) {
+    learner.load(ckpt);
+    EXPECT_TRUE(learner.parameters_finite()) << ckpt;
+  }
+  fs::remove_all(dir);
+  fs::remove_all(skip);
 }
 
 }  // namespace

@@ -138,6 +138,33 @@ class Failures(unittest.TestCase):
         self.assertNotEqual(out.returncode, 0)
         self.assertIn("line 2 is not an episode record", out.stderr)
 
+    def test_bad_input_exits_2_with_one_line(self):
+        good = record([[1, 2]], [(1, 2)], {1: [0]})
+        wall_goal = dict(good, goals=[[0, 0], [9, 9]])  # (9, 9) lies outside the 5 x 7 grid
+        bad_collected = dict(good, steps=[dict(good["steps"][0], collected=[3])])
+        cases = {
+            "no episode records": [""],
+            "'goals' must be [row, col] cells inside the 5x7 grid": [json.dumps(wall_goal)],
+            "step 1: 'collected' must be goal ids in [0, 1)": [json.dumps(bad_collected)],
+            "expected a JSON object": ["[1, 2, 3]"],
+        }
+        for message, lines in cases.items():
+            out = run(lines)
+            self.assertEqual(out.returncode, 2, (message, out.stderr))
+            self.assertIn(message, out.stderr)
+            self.assertEqual(len(out.stderr.strip().splitlines()), 1, out.stderr)
+
+    def test_binary_garbage_is_named_not_a_traceback(self):
+        with tempfile.NamedTemporaryFile("wb", suffix=".jsonl", delete=False) as f:
+            f.write(bytes(range(256)) * 4)
+        try:
+            out = subprocess.run([sys.executable, SCRIPT, f.name], capture_output=True, text=True)
+        finally:
+            os.unlink(f.name)
+        self.assertEqual(out.returncode, 2, out.stderr)
+        self.assertIn("is not a text file of episode records", out.stderr)
+        self.assertNotIn("Traceback", out.stderr)
+
     def test_random_policy_records_add_up(self):
         with tempfile.TemporaryDirectory() as d:
             path = os.path.join(d, "r.jsonl")

@@ -1,6 +1,7 @@
 """A random policy on the GAP environment from Python (docs/python.md; DESIGN §2): one env with
-the PettingZoo parallel API, then a batch of envs through areq.EnvPool. Run from a build:
-PYTHONPATH=build/python /usr/bin/python3 examples/random_policy.py"""
+the PettingZoo parallel API, then a batch of envs through areq.EnvPool. Runs with or without
+gymnasium/pettingzoo installed. Run from a build:
+PYTHONPATH=build/python .venv/bin/python examples/random_policy.py   (or /usr/bin/python3)"""
 import numpy as np
 
 import areq
@@ -11,7 +12,7 @@ for episode in range(3):
     observations, infos = env.reset()
     episode_return = 0.0
     while env.agents:
-        actions = {agent: env.action_space(agent).sample(rng) for agent in env.agents}
+        actions = {agent: int(rng.integers(env.action_space(agent).n)) for agent in env.agents}
         observations, rewards, terminations, truncations, infos = env.step(actions)
         episode_return += rewards["agent_0"]
     goals = sum(len(step["collected"]) for step in env.record()["steps"])

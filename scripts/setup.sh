@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs every Debian package areq needs to build, test and run (idempotent).
+# Installs every Debian package areq needs to build, test and run, then the project's Python
+# virtual environment .venv (idempotent).
 # Usage: scripts/setup.sh        (run as root, or with sudo available)
 set -euo pipefail
 
@@ -10,6 +11,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox libgif-dev fonts-dejavu-core chromium python3
   pybind11-dev python3-dev python3-numpy python3-pytest
+  python3-venv python3-torch  # the .venv step below; torch: examples/supersuit_dqn.py
 )
 
 missing=()
@@ -19,11 +21,31 @@ done
 
 if [ ${#missing[@]} -eq 0 ]; then
   echo "setup: all ${#PACKAGES[@]} packages already installed"
-  exit 0
+else
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="sudo"
+  echo "setup: installing ${missing[*]}"
+  $SUDO apt-get update
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
 fi
 
-SUDO=""
-[ "$(id -u)" -eq 0 ] || SUDO="sudo"
-echo "setup: installing ${missing[*]}"
-$SUDO apt-get update
-DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y --no-install-recommends "${missing[@]}"
+# ---- the Python virtual environment .venv (docs/python.md, "Dependencies") -------------------
+# Debian's /usr/bin/python3 (the interpreter the extension is built for) with
+# --system-site-packages: Debian's NumPy 1.24 (pybind11 2.10, which the extension is built with,
+# predates NumPy 2's ABI), pytest and torch, plus the pinned PyPI packages of
+# python/requirements.txt (gymnasium, pettingzoo, supersuit), installed with --no-deps so that
+# pip never brings a second NumPy. The tests run with .venv/bin/python when it exists.
+# AREQ_VENV=DIR puts it elsewhere; AREQ_VENV=none skips this step.
+root="$(cd "$(dirname "$0")/.." && pwd)"
+venv="${AREQ_VENV:-$root/.venv}"
+if [ "$venv" != none ]; then
+  if [ ! -x "$venv/bin/python" ]; then
+    echo "setup: creating $venv"
+    /usr/bin/python3 -m venv --system-site-packages "$venv"
+  fi
+  "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
+    -r "$root/python/requirements.txt"
+  versions='import gymnasium as g, pettingzoo as p, supersuit as s, numpy as n
+print(f"gymnasium {g.__version__}, pettingzoo {p.__version__}, supersuit {s.__version__}, numpy {n.__version__}")'
+  echo "setup: $venv ready: $("$venv/bin/python" -c "$versions")"
+fi

@@ -1,25 +1,48 @@
 """areq: the GAP multi-agent environment from Python (DESIGN §2 environment, §7 Python).
 
-``areq.GapEnv`` is one environment with PettingZoo's parallel API (dicts keyed by agent name);
-``areq.EnvPool`` steps B environments in C++ worker threads and returns NumPy views on its own
-buffers. Both wrap the C++ library through the extension ``areq._core``: the rules, the checks and
-the error messages are the C++ ones. See docs/python.md.
+``areq.GapEnv`` is one environment with PettingZoo's parallel API (dicts keyed by agent name), a
+``pettingzoo.ParallelEnv`` when pettingzoo is importable; ``areq.EnvPool`` steps B environments
+in C++ worker threads and returns NumPy views on its own buffers, a
+``gymnasium.vector.VectorEnv`` when gymnasium is importable. Both wrap the C++ library through
+the extension ``areq._core``: the rules, the checks and the error messages are the C++ ones.
+Their spaces are ``gymnasium.spaces`` when gymnasium is importable, else the plain classes of
+``areq._spaces`` (exported here as ``areq.Box``, ``areq.Dict``, ...). See docs/python.md.
 """
 
 import json
 import os
-from dataclasses import dataclass
-from typing import Any, Dict, List, Optional, Tuple
+import warnings
+from typing import Any, Dict as TDict, List, Optional
 
 import numpy as np
 
-from . import _core
+from . import _core, _spaces
+from ._spaces import Box, Dict, Discrete, MultiDiscrete
+
+try:
+    import pettingzoo
+
+    _ParallelEnv = pettingzoo.ParallelEnv
+except ImportError:  # GapEnv keeps the same API as a plain class
+    pettingzoo = None
+    _ParallelEnv = object
+
+if _spaces.gymnasium is not None:
+    from gymnasium.vector import AutoresetMode as _AutoresetMode
+    from gymnasium.vector import VectorEnv as _VectorEnv
+
+    _NEXT_STEP = _AutoresetMode.NEXT_STEP
+else:  # EnvPool keeps the same API as a plain class
+    _VectorEnv = object
+    _NEXT_STEP = "NextStep"  # the value of gymnasium.vector.AutoresetMode.NEXT_STEP
 
 __all__ = [
     "Box",
+    "Dict",
     "Discrete",
     "EnvPool",
     "GapEnv",
+    "MultiDiscrete",
     "derive_seed",
     "find_scenario",
     "load_records",
@@ -32,62 +55,6 @@ derive_seed = _core.derive_seed
 # Scenario files shipped inside an installed package (`cmake --install`); absent in the build tree,
 # where the source tree's configs/ (compiled into _core) is found instead.
 _PACKAGED_CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
-
-
-# ---- spaces: plain descriptions, no dependency on gymnasium ------------------------------------
-
-
-@dataclass(frozen=True)
-class Box:
-    """An array of `shape` and `dtype` with every value in [low, high]."""
-
-    shape: Tuple[int, ...]
-    dtype: np.dtype
-    low: float
-    high: float
-
-    def contains(self, x) -> bool:
-        x = np.asarray(x)
-        return (
-            x.shape == self.shape
-            and x.dtype == self.dtype
-            and bool(np.all(x >= self.low))
-            and bool(np.all(x <= self.high))
-        )
-
-
-@dataclass(frozen=True)
-class Discrete:
-    """An integer in [0, n)."""
-
-    n: int
-    dtype: np.dtype = np.dtype(np.int32)
-    shape: Tuple[int, ...] = ()
-
-    def contains(self, x) -> bool:
-        return isinstance(x, (int, np.integer)) and not isinstance(x, bool) and 0 <= x < self.n
-
-    def sample(self, rng: Optional[np.random.Generator] = None) -> int:
-        rng = rng if rng is not None else np.random.default_rng()
-        return int(rng.integers(self.n))
-
-
-def _observation_space(spec: Dict[str, Any]) -> Dict[str, Box]:
-    f, k = spec["fov"], spec["max_local_goals"]
-    f32 = np.dtype(np.float32)
-    # Euclidean distances and offsets over the diagonal, and counts / n_goals, lie in [-1, 1];
-    # view radii and maze path lengths can exceed 1.
-    bounded = spec["goal_dist_unit"] == "diagonal" and spec["goal_dist_metric"] == "euclidean"
-    return {
-        "local_map": Box((2, f, f), f32, 0.0, 1.0),
-        "local_goals": Box((k, 2), f32, -1.0, 1.0),
-        "local_goals_count": Box((), np.dtype(np.int32), 0, k),
-        "goal_dist": Box((spec["goal_dist_size"],), f32, -1.0, 1.0 if bounded else np.inf),
-    }
-
-
-def _state_space(spec: Dict[str, Any]) -> Box:
-    return Box((spec["state_size"],), np.dtype(np.float32), -1.0, 1.0)
 
 
 # ---- scenarios ------------------------------------------------------------------------------
@@ -131,28 +98,54 @@ def _source(cls: str, scenario: str) -> str:
     return f"areq.{cls}(scenario={scenario!r})"
 
 
+def _check_options(options, where: str, known: List[str]) -> dict:
+    """A copy of reset()'s `options`; unknown keys are ignored with a warning (PettingZoo's and
+    Gymnasium's test suites pass arbitrary options)."""
+    if options is None:
+        return {}
+    if not isinstance(options, dict):
+        raise TypeError(f"{where}: options = {options!r} is invalid: expected a dict or None")
+    unknown = sorted(str(k) for k in options if k not in known)
+    if unknown:
+        warnings.warn(
+            f"{where}: ignoring unknown options {unknown} (known: {known})", stacklevel=3
+        )
+    return {k: v for k, v in options.items() if k in known}
+
+
 # ---- one environment, PettingZoo parallel API -----------------------------------------------
 
 
-class GapEnv:
-    """One GAP environment with PettingZoo's parallel API.
+class GapEnv(_ParallelEnv):
+    """One GAP environment with PettingZoo's parallel API (a ``pettingzoo.ParallelEnv`` when
+    pettingzoo is importable).
 
-    ``GapEnv(scenario="default", seed=0, **overrides)``: `scenario` is a name (configs/scenarios/)
-    or a YAML file; keyword overrides set scenario keys (``n_agents=8, size=[10, 16]``) as
-    ``--set`` does on the command line. Episode e after seeding with s (the constructor, or
-    ``reset(seed=s)``) uses the episode seed ``derive_seed(s, 0, e)``: it is episode e of
-    ``areq rollout --seed s`` and of env 0 of ``EnvPool(..., seed=s)``.
+    ``GapEnv(scenario="default", seed=0, render_mode="ansi", **overrides)``: `scenario` is a name
+    (configs/scenarios/) or a YAML file; keyword overrides set scenario keys (``n_agents=8,
+    size=[10, 16]``) as ``--set`` does on the command line. Episode e after seeding with s (the
+    constructor, or ``reset(seed=s)``) uses the episode seed ``derive_seed(s, 0, e)``: it is
+    episode e of ``areq rollout --seed s`` and of env 0 of ``EnvPool(..., seed=s)``.
 
-    Observations, rewards and the state are fresh NumPy arrays owned by the caller.
+    Observations, rewards and the state are fresh NumPy arrays owned by the caller. Every agent
+    has its own space objects (``observation_spaces``, ``action_spaces``), so seeding one agent's
+    action space leaves the others alone.
     """
 
-    metadata = {"name": "areq_gap_v0", "render_modes": ["ansi"]}
-    render_mode = "ansi"
+    metadata = {"name": "areq_gap_v0", "render_modes": ["ansi", "human"]}
 
-    def __init__(self, scenario: str = "default", seed: int = 0, **overrides):
-        self._core = _core.GapEnv(
-            find_scenario(scenario), overrides, _source("GapEnv", scenario)
-        )
+    def __init__(self, scenario: str = "default", seed: int = 0, render_mode: Optional[str] = "ansi",
+                 **overrides):
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode = {render_mode!r} is invalid: expected one of "
+                f"{self.metadata['render_modes']} or None"
+            )
+        self.render_mode = render_mode
+        path, source = find_scenario(scenario), _source("GapEnv", scenario)
+        self._core = _core.GapEnv(path, overrides, source)
+        # What rebuilds the C++ env after pickling: the file as an absolute path, so that the
+        # copy loads in another folder too.
+        self._args = (os.path.abspath(path), dict(overrides), source)
         self.spec = self._core.spec
         n = self.spec["n_agents"]
         self.possible_agents = [f"agent_{i}" for i in range(n)]
@@ -160,9 +153,11 @@ class GapEnv:
         self.agents: List[str] = []
         self._seed = _check_seed(seed, "seed")
         self._episode = 0
-        self._obs_space = _observation_space(self.spec)
-        self._action_space = Discrete(self.spec["n_actions"])
-        self.state_space = _state_space(self.spec)
+        self.observation_spaces = {
+            a: _spaces.agent_observation_space(self.spec) for a in self.possible_agents
+        }
+        self.action_spaces = {a: _spaces.discrete(self.spec["n_actions"]) for a in self.possible_agents}
+        self.state_space = _spaces.state_space(self.spec)
         self._actions = np.zeros(n, dtype=np.int32)
 
     @property
@@ -173,27 +168,27 @@ class GapEnv:
     def max_num_agents(self) -> int:
         return len(self.possible_agents)
 
-    def observation_space(self, agent: str) -> Dict[str, Box]:
-        self._agent_index(agent)
-        return self._obs_space
+    @property
+    def unwrapped(self) -> "GapEnv":
+        return self
 
-    def action_space(self, agent: str) -> Discrete:
-        self._agent_index(agent)
-        return self._action_space
+    def observation_space(self, agent: str):
+        return self.observation_spaces[self._agent_name(agent)]
+
+    def action_space(self, agent: str):
+        return self.action_spaces[self._agent_name(agent)]
 
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None):
         """Starts the next episode; returns (observations, infos).
 
         ``seed`` restarts the episode sequence at episode 0 of that seed. ``options`` may hold
         ``{"episode_seed": x}`` to play exactly the episode of seed x (e.g. env j, episode e of a
-        pool: ``derive_seed(pool_seed, j, e)``); it leaves the sequence where it was.
+        pool: ``derive_seed(pool_seed, j, e)``); it leaves the sequence where it was. Other
+        option keys are ignored with a warning.
         """
-        options = dict(options or {})
-        episode_seed = options.pop("episode_seed", None)
-        if options:
-            raise ValueError(
-                f"reset(): unknown options {sorted(options)}: expected only 'episode_seed'"
-            )
+        episode_seed = _check_options(options, "GapEnv.reset()", ["episode_seed"]).get(
+            "episode_seed"
+        )
         if seed is not None:
             self._seed = _check_seed(seed, "seed")
             self._episode = 0
@@ -204,7 +199,7 @@ class GapEnv:
         self.agents = list(self.possible_agents)
         return self._observations(), {a: {} for a in self.agents}
 
-    def step(self, actions: Dict[str, int]):
+    def step(self, actions: TDict[str, int]):
         """One joint step; returns (observations, rewards, terminations, truncations, infos).
 
         ``actions`` maps every agent of ``self.agents`` to an integer in [0, 5) (0 stay, 1 up,
@@ -226,6 +221,8 @@ class GapEnv:
         if missing:
             raise ValueError(f"actions are missing for agents {missing}: one action per agent")
         for agent, a in actions.items():
+            if isinstance(a, np.ndarray) and a.shape == () and a.dtype.kind in "iu":
+                a = a[()]  # a 0-d integer array, as some samplers return
             if not isinstance(a, (int, np.integer)) or isinstance(a, (bool, np.bool_)):
                 raise TypeError(
                     f"action of {agent} is {a!r} ({type(a).__name__}): expected an integer in "
@@ -260,11 +257,24 @@ class GapEnv:
         """The centralized state [s_geodesic (n*g), s_map (n*3*fov*fov)], float32."""
         return self._core.state()
 
-    def render(self) -> str:
-        """The grid as text: '#' wall, '.' free, '*' goal, agents 0-9, a-z, A-Z."""
-        return self._core.render()
+    def render(self) -> Optional[str]:
+        """The grid as text: '#' wall, '.' free, '*' goal, agents 0-9, a-z, A-Z. Returned with
+        render_mode "ansi", printed (returning None) with "human"; None, with a warning, when
+        render_mode is None."""
+        if self.render_mode is None:
+            warnings.warn(
+                "GapEnv.render() with render_mode=None draws nothing: construct the env with "
+                "render_mode='ansi' (returns the text) or 'human' (prints it)",
+                stacklevel=2,
+            )
+            return None
+        text = self._core.render()
+        if self.render_mode == "human":
+            print(text, end="", flush=True)
+            return None
+        return text
 
-    def record(self) -> Dict[str, Any]:
+    def record(self) -> TDict[str, Any]:
         """The current (or last) episode as an episode record (DESIGN §2)."""
         return json.loads(self._core.record_json())
 
@@ -279,15 +289,39 @@ class GapEnv:
     def episode_seed(self) -> int:
         return self._core.episode_seed
 
-    def _agent_index(self, agent: str) -> int:
+    # Pickling (copy.deepcopy, SuperSuit's concat_vec_envs_v1, multiprocessing): the C++ env is
+    # rebuilt from the scenario and its episode replayed from the episode seed and the actions
+    # taken, which reproduces it exactly (the env is deterministic given both).
+    def __getstate__(self) -> TDict[str, Any]:
+        state = self.__dict__.copy()
+        core = state.pop("_core")
+        state["_replay"] = None
+        if core.started:
+            steps = json.loads(core.record_json())["steps"]
+            state["_replay"] = (core.episode_seed, [s["actions"] for s in steps])
+        return state
+
+    def __setstate__(self, state: TDict[str, Any]) -> None:
+        state = dict(state)
+        replay = state.pop("_replay")
+        self.__dict__.update(state)
+        self._core = _core.GapEnv(*self._args)
+        if replay is not None:
+            episode_seed, actions = replay
+            self._core.reset(episode_seed)
+            for a in actions:
+                self._core.step(np.asarray(a, np.int32))
+
+    def _agent_name(self, agent: str) -> str:
         if agent not in self._index:
             raise KeyError(f"unknown agent {agent!r}: expected one of {self.possible_agents}")
-        return self._index[agent]
+        return agent
 
-    def _observations(self) -> Dict[str, Dict[str, np.ndarray]]:
+    def _observations(self) -> TDict[str, TDict[str, np.ndarray]]:
         obs = self._core.observations()
+        # value[i, ...] keeps 0-d arrays (local_goals_count) as arrays rather than NumPy scalars.
         return {
-            a: {key: value[i] for key, value in obs.items()}
+            a: {key: value[i, ...] for key, value in obs.items()}
             for i, a in enumerate(self.possible_agents)
         }
 
@@ -295,25 +329,42 @@ class GapEnv:
 # ---- B environments in C++ threads ----------------------------------------------------------
 
 
-class EnvPool:
-    """B GAP environments stepped together by C++ worker threads (DESIGN §2 EnvPool).
+class _ClosedCore:
+    """Stands in for a closed pool's C++ object: every call raises a clear error."""
 
-    ``EnvPool(scenario="default", num_envs=64, num_threads=1, seed=0, **overrides)``. Env j plays
-    the episodes ``derive_seed(seed, j, 0), derive_seed(seed, j, 1), ...`` whatever num_threads.
+    def __getattr__(self, name: str):
+        raise RuntimeError(f"EnvPool.{name}: the pool is closed")
+
+
+class EnvPool(_VectorEnv):
+    """B GAP environments stepped together by C++ worker threads (DESIGN §2 EnvPool), a
+    ``gymnasium.vector.VectorEnv`` when gymnasium is importable.
+
+    ``EnvPool(scenario="default", num_envs=64, num_threads=1, seed=0, copy=False, **overrides)``.
+    Env j plays the episodes ``derive_seed(seed, j, 0), derive_seed(seed, j, 1), ...`` whatever
+    num_threads; ``reset(seed=s)`` restarts every env at episode 0 of seed s.
 
     ``reset()`` -> (obs, info) and ``step(actions)`` -> (obs, reward, terminated, truncated,
-    info): ``obs`` holds ``local_map`` (B, n, 2, fov, fov), ``local_goals`` (B, n, K, 2),
-    ``local_goals_count`` (B, n) and ``goal_dist`` (B, n, 8); ``reward`` (B,) float32,
-    ``terminated`` and ``truncated`` (B,) bool; ``info`` holds ``state`` (B, state_size) and
-    ``is_first``, ``episode_step``, ``goals_collected``, ``collisions``, ``episode_index`` (B,).
+    info): ``actions`` is an integer array (B, n); ``obs`` holds ``local_map`` (B, n, 2, fov,
+    fov), ``local_goals`` (B, n, K, 2), ``local_goals_count`` (B, n) and ``goal_dist`` (B, n, G);
+    ``reward`` (B,) float32, ``terminated`` and ``truncated`` (B,) bool; ``info`` holds ``state``
+    (B, state_size) and ``is_first``, ``episode_step``, ``goals_collected``, ``collisions``,
+    ``episode_index`` (B,).
 
-    Every array is a read-only view on the pool's own buffers: the same arrays each call, whose
-    contents the next ``reset()``/``step()`` overwrites. Pass ``copy=True`` for fresh arrays.
+    ``copy=False`` (the default): every array is a read-only view on the pool's own buffers, the
+    same arrays each call, whose contents the next ``reset()``/``step()`` overwrites.
+    ``copy=True``: fresh, writable arrays each call. ``reset(copy=...)``, ``step(copy=...)`` and
+    ``state(copy=...)`` override it for one call.
 
-    Auto-reset: the step that ends an episode returns its final observation with its reward and
-    flags; on the next step that env ignores its actions and starts its next episode, returning
-    the first observation with reward 0, both flags False and ``is_first`` True.
+    Auto-reset, next step (``metadata["autoreset_mode"]``): the step that ends an episode returns
+    its final observation with its reward and flags; on the next step that env ignores its
+    actions and starts its next episode, returning the first observation with reward 0, both
+    flags False and ``is_first`` True.
     """
+
+    metadata = {"autoreset_mode": _NEXT_STEP, "render_modes": ["ansi"]}
+    render_mode = "ansi"
+    closed = False
 
     def __init__(
         self,
@@ -321,8 +372,11 @@ class EnvPool:
         num_envs: int = 64,
         num_threads: int = 1,
         seed: int = 0,
+        copy: bool = False,
         **overrides,
     ):
+        if not isinstance(copy, bool):
+            raise TypeError(f"copy = {copy!r} is invalid: expected True or False")
         self._core = _core.EnvPool(
             find_scenario(scenario),
             num_envs,
@@ -331,34 +385,76 @@ class EnvPool:
             overrides,
             _source("EnvPool", scenario),
         )
+        self.copy = copy
         self.spec = self._core.spec
         self.num_envs = self._core.num_envs
         self.num_threads = self._core.num_threads
-        self.seed = self._core.seed
         self.n_agents = self.spec["n_agents"]
-        self.single_observation_space = _observation_space(self.spec)
-        self.single_action_space = Discrete(self.spec["n_actions"])
-        self.state_space = _state_space(self.spec)
+        # One env's spaces carry the agent axis; the batched ones add the env axis in front.
+        self.single_observation_space = _spaces.env_observation_space(self.spec)
+        self.single_action_space = _spaces.multi_discrete([self.spec["n_actions"]] * self.n_agents)
+        self.observation_space = _spaces.batch(self.single_observation_space, self.num_envs)
+        self.action_space = _spaces.batch(self.single_action_space, self.num_envs)
+        self.state_space = _spaces.state_space(self.spec)  # one env's row of info["state"]
 
-    def reset(self, copy: bool = False):
-        """Starts the next episode in every env; returns (obs, info)."""
-        return self._core.reset(copy)
+    @property
+    def seed(self) -> int:
+        """The base seed of the episodes now played (the constructor's, or reset(seed=...)'s)."""
+        return self._core.seed
 
-    def step(self, actions, active=None, copy: bool = False):
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None,
+              copy: Optional[bool] = None):
+        """Starts the next episode in every env; returns (obs, info).
+
+        ``seed`` first restarts every env's sequence: env j then plays ``derive_seed(seed, j, 0),
+        derive_seed(seed, j, 1), ...``. ``options`` has no keys of its own; unknown ones are
+        ignored with a warning, and ``reset_mask`` is refused (use ``step(actions, active=...)``
+        to hold some envs).
+        """
+        if options is not None and isinstance(options, dict) and "reset_mask" in options:
+            raise ValueError(
+                "EnvPool.reset(): options['reset_mask'] is not supported: reset() starts the next "
+                "episode in every env (hold envs with step(actions, active=mask) instead)"
+            )
+        _check_options(options, "EnvPool.reset()", [])
+        if seed is not None:
+            self._core.reseed(_check_seed(seed, "seed"))
+            if _VectorEnv is not object:
+                super().reset(seed=seed)  # seeds self.np_random, as Gymnasium's vector envs do
+        return self._core.reset(self.copy if copy is None else copy)
+
+    def step(self, actions, active=None, copy: Optional[bool] = None):
         """One step of every env; `actions` is an integer array (num_envs, n_agents).
 
         int32 C-contiguous actions are read in place; other integer types are converted. With
         `active` (bool, (num_envs,)), envs whose flag is False are neither stepped nor reset and
         keep their rows.
         """
-        return self._core.step(actions, active, copy)
+        return self._core.step(actions, active, self.copy if copy is None else copy)
 
-    def state(self, copy: bool = False) -> np.ndarray:
-        """The state view (num_envs, state_size) of the last call."""
-        return self._core.state(copy)
+    def state(self, copy: Optional[bool] = None) -> np.ndarray:
+        """The state (num_envs, state_size) of the last call."""
+        return self._core.state(self.copy if copy is None else copy)
 
-    def render(self, env: int = 0) -> str:
+    def render(self, env: Optional[int] = None):
+        """Env `env`'s grid as text; without `env`, a tuple of every env's (Gymnasium's
+        VectorEnv.render)."""
+        if env is None:
+            return tuple(self._core.render(j) for j in range(self.num_envs))
         return self._core.render(env)
+
+    def close(self, **kwargs) -> None:
+        """Releases the pool: later calls raise RuntimeError. Its buffers and worker threads are
+        freed once no array it returned is still referenced."""
+        if not self.closed:
+            self._core = _ClosedCore()
+            self.closed = True
+
+    def __repr__(self) -> str:
+        return (
+            f"areq.EnvPool({self.spec['name']!r}, num_envs={self.num_envs}, "
+            f"num_threads={self.num_threads})"
+        )
 
 
 # ---- episode records ------------------------------------------------------------------------

@@ -52,6 +52,13 @@ class EnvPool {
   void step(const int32_t* actions, const uint8_t* active = nullptr);
   // Makes every env's next episode index `e` (resuming a run: its pool restarts where it was).
   void set_next_episode(int64_t e);
+  // Restarts every env's episode sequence under a new base seed: the next reset of env j plays
+  // derive_seed(seed, j, 0), then derive_seed(seed, j, 1), ... (Python's reset(seed=...)).
+  void reseed(uint64_t seed) {
+    seed_ = seed;
+    set_next_episode(0);
+  }
+  uint64_t seed() const { return seed_; }
 
   const PoolBuffers& buffers() const { return buffers_; }
   const GapEnv& env(int j) const { return *envs_[j]; }

@@ -62,5 +62,6 @@ install(FILES ${python_sources} DESTINATION ${AREQ_PYTHON_INSTALL_DIR}/areq COMP
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/configs/scenarios
         DESTINATION ${AREQ_PYTHON_INSTALL_DIR}/areq/configs COMPONENT python)
 
-# For tests/python: the interpreter the module was built for.
+# For tests/python: the interpreter the module was built for, and its version.
 set(AREQ_PYTHON_EXECUTABLE ${Python3_EXECUTABLE} PARENT_SCOPE)
+set(AREQ_PYTHON_VERSION ${Python3_VERSION} PARENT_SCOPE)

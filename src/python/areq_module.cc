@@ -22,6 +22,8 @@
 #include "env/env_pool.h"
 #include "env/episode_record.h"
 #include "env/gap_env.h"
+#include "env/grid.h"
+#include "env/maze_generator.h"
 #include "env/rng.h"
 
 namespace py = pybind11;
@@ -73,6 +75,42 @@ ScenarioConfig make_config(const std::string& name_or_path, const py::dict& over
   return config;
 }
 
+// What bounds the values of the observations and the state, for the largest map the scenario can
+// produce (python/areq/_spaces.py derives the declared spaces from it): the map's rows and cols,
+// the longest possible maze path (at most the cells of the largest free component minus one:
+// agents and goals live in that component), and the largest row and column offset between two
+// cells of that component.
+void add_map_extent(py::dict& d, const ScenarioConfig& c) {
+  int rows = 0, cols = 0, max_path = 0, max_row_offset = 0, max_col_offset = 0;
+  if (!c.map_file.empty()) {
+    const Grid grid = load_map_file(c.map_file);
+    const std::vector<int> component = largest_free_component(grid);
+    rows = grid.rows();
+    cols = grid.cols();
+    int row_min = rows, row_max = 0, col_min = cols, col_max = 0;
+    for (const int i : component) {
+      const Cell cell = grid.cell(i);
+      row_min = std::min(row_min, cell.row), row_max = std::max(row_max, cell.row);
+      col_min = std::min(col_min, cell.col), col_max = std::max(col_max, cell.col);
+    }
+    max_path = std::max(0, static_cast<int>(component.size()) - 1);
+    max_row_offset = std::max(0, row_max - row_min);
+    max_col_offset = std::max(0, col_max - col_min);
+  } else {
+    // Generated mazes are square, side maze_side(size) <= maze_side(size_max), inside a wall
+    // ring: free cells only in rows and cols 1 .. side - 2. A path may wind through all of them.
+    const int side = maze_side(c.maze.size_max);
+    rows = cols = side;
+    max_path = (side - 2) * (side - 2) - 1;
+    max_row_offset = max_col_offset = side - 3;
+  }
+  d["map_rows"] = rows;
+  d["map_cols"] = cols;
+  d["max_path_length"] = max_path;
+  d["max_row_offset"] = max_row_offset;
+  d["max_col_offset"] = max_col_offset;
+}
+
 py::dict spec_dict(const EnvSpec& s, const ScenarioConfig& c) {
   py::dict d;
   d["name"] = c.name;
@@ -84,6 +122,10 @@ py::dict spec_dict(const EnvSpec& s, const ScenarioConfig& c) {
   d["goal_dist_size"] = s.goal_dist_size();
   d["goal_dist_unit"] = c.goal_dist_unit;
   d["goal_dist_metric"] = c.goal_dist_metric;
+  d["goal_dist_counts"] = s.goal_dist_counts;
+  d["teammate_offsets"] = s.teammate_offsets;
+  d["goal_dist_move_hints"] = s.goal_dist_move_hints;
+  d["move_hints_paths"] = c.move_hints_paths;
   d["episode_limit"] = s.episode_limit;
   d["n_actions"] = s.n_actions;
   d["state_size"] = s.state_size();
@@ -92,6 +134,7 @@ py::dict spec_dict(const EnvSpec& s, const ScenarioConfig& c) {
   d["reward_step"] = c.reward_step;
   d["reward_goal"] = c.reward_goal;
   d["reward_collision"] = c.reward_collision;
+  add_map_extent(d, c);
   return d;
 }
 
@@ -154,6 +197,7 @@ class PyGapEnv {
   }
 
   const GapEnv& env() const { return env_; }
+  bool started() const { return started_; }
 
  private:
   GapEnv env_;
@@ -237,6 +281,13 @@ class PyEnvPool {
   }
 
   py::object state(bool copy) const { return copy ? state_.attr("copy")() : py::object(state_); }
+
+  // The next reset() starts episode 0 of `seed` in every env.
+  void reseed(uint64_t seed) {
+    Busy busy(*this, "reset");
+    pool_->reseed(seed);
+    seed_ = seed;
+  }
 
   const EnvPool& pool() const { return *pool_; }
   uint64_t seed() const { return seed_; }
@@ -383,6 +434,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly(
           "spec", [](const PyGapEnv& e) { return spec_dict(e.env().spec(), e.env().config()); })
       .def_property_readonly("done", [](const PyGapEnv& e) { return e.env().done(); })
+      .def_property_readonly("started", &PyGapEnv::started)
       .def_property_readonly("t", [](const PyGapEnv& e) { return e.env().t(); })
       .def_property_readonly("episode_seed",
                              [](const PyGapEnv& e) { return e.env().episode_seed(); })
@@ -415,6 +467,7 @@ PYBIND11_MODULE(_core, m) {
       .def("step", &PyEnvPool::step, py::arg("actions"), py::arg("active") = py::none(),
            py::arg("copy") = false)
       .def("state", &PyEnvPool::state, py::arg("copy") = false)
+      .def("reseed", &PyEnvPool::reseed, py::arg("seed"))
       .def_property_readonly(
           "spec",
           [](const PyEnvPool& p) { return spec_dict(p.pool().spec(), p.pool().env(0).config()); })

@@ -171,9 +171,12 @@ def test_bad_scenario_values(overrides, message, error):
 
 
 def test_bad_reset_arguments(env):
-    with pytest.raises(ValueError, match=r"reset\(\): unknown options \['seed'\]: expected only "
-                                         r"'episode_seed'"):
+    # Unknown options are ignored with a warning (PettingZoo's suites pass arbitrary ones).
+    with pytest.warns(UserWarning, match=r"GapEnv.reset\(\): ignoring unknown options \['seed'\] "
+                                         r"\(known: \['episode_seed'\]\)"):
         env.reset(options={"seed": 1})
+    with pytest.raises(TypeError, match=r"options = \[1\] is invalid: expected a dict or None"):
+        env.reset(options=[1])
     with pytest.raises(ValueError, match=r"seed = -3 is invalid"):
         env.reset(seed=-3)
     with pytest.raises(ValueError, match=r"options\['episode_seed'\] = 1.5 is invalid"):

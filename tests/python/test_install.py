@@ -17,11 +17,12 @@ def test_installed_package_imports_and_finds_its_scenarios(build_dir, tmp_path):
     assert len(inits) == 1, inits
     package = inits[0].parent
     assert list(package.glob("_core*.so")) and (package / "bench.py").is_file()
+    assert (package / "_spaces.py").is_file() and (package / "gap_v0.py").is_file()
     assert (package / "configs" / "scenarios" / "default.yaml").is_file()
 
     code = (
-        "import json, areq\n"
-        "env = areq.GapEnv('huge')\n"
+        "import json, areq, areq.gap_v0\n"
+        "env = areq.gap_v0.parallel_env('huge')\n"
         "obs, _ = env.reset()\n"
         "print(json.dumps({'file': areq.__file__, 'scenario': areq.find_scenario('huge'),"
         " 'agents': len(obs)}))\n"

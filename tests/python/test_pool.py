@@ -59,11 +59,12 @@ def test_shapes_and_dtypes():
         assert got[key].dtype == dtype, key
         assert got[key].flags.c_contiguous, key
     assert pool.state().shape == (B, pool.spec["state_size"]) == (B, 1492)
-    space = pool.single_observation_space
+    space = pool.single_observation_space  # one env's: the agent axis first
     for key in OBS_KEYS:
-        assert space[key].shape == got[key].shape[2:]
+        assert space[key].shape == got[key].shape[1:]
         assert space[key].dtype == got[key].dtype
         assert np.all(got[key] >= space[key].low) and np.all(got[key] <= space[key].high), key
+        assert pool.observation_space[key].shape == got[key].shape
     assert pool.state_space.shape == got["state"].shape[1:]
 
 
@@ -74,13 +75,16 @@ def test_goal_dist_extras_widen_goal_dist():
     assert pool.spec["goal_dist_size"] == 22
     obs, _ = pool.reset()
     assert obs["goal_dist"].shape == (2, 4, 22)
-    assert pool.single_observation_space["goal_dist"].shape == (22,)
+    assert pool.single_observation_space["goal_dist"].shape == (4, 22)
     # Every goal lies in exactly one sector: the counts of each agent sum to 10 / 10.
     np.testing.assert_allclose(obs["goal_dist"][..., 8:16].sum(-1), 1.0, rtol=0, atol=1e-6)
     # Agent 0's offset to agent 1 is minus agent 1's offset to agent 0.
     np.testing.assert_array_equal(obs["goal_dist"][:, 0, 16:18], -obs["goal_dist"][:, 1, 16:18])
+    # Maze path lengths over the diagonal: bounded by the longest possible path, 440 steps on a
+    # 23 x 23 maze (tests/python/test_spaces.py).
     geo = areq.EnvPool("default", num_envs=1, num_threads=1, seed=3, goal_dist_metric="geodesic")
-    assert geo.single_observation_space["goal_dist"].high == np.inf
+    np.testing.assert_allclose(geo.single_observation_space["goal_dist"].high,
+                               440 / np.sqrt(2 * 23**2), rtol=1e-6)
 
 
 def test_move_hints_point_along_shortest_paths():

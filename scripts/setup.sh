@@ -46,6 +46,7 @@ if [ "$venv" != none ]; then
   "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --no-deps \
     -r "$root/python/requirements.txt"
   versions='import gymnasium as g, pettingzoo as p, supersuit as s, numpy as n
-print(f"gymnasium {g.__version__}, pettingzoo {p.__version__}, supersuit {s.__version__}, numpy {n.__version__}")'
+print(f"gymnasium {g.__version__}, pettingzoo {p.__version__}, supersuit {s.__version__},",
+      f"numpy {n.__version__}")'
   echo "setup: $venv ready: $("$venv/bin/python" -c "$versions")"
 fi

@@ -133,8 +133,8 @@ class GapEnv(_ParallelEnv):
 
     metadata = {"name": "areq_gap_v0", "render_modes": ["ansi", "human"]}
 
-    def __init__(self, scenario: str = "default", seed: int = 0, render_mode: Optional[str] = "ansi",
-                 **overrides):
+    def __init__(self, scenario: str = "default", seed: int = 0,
+                 render_mode: Optional[str] = "ansi", **overrides):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode = {render_mode!r} is invalid: expected one of "
@@ -156,7 +156,9 @@ class GapEnv(_ParallelEnv):
         self.observation_spaces = {
             a: _spaces.agent_observation_space(self.spec) for a in self.possible_agents
         }
-        self.action_spaces = {a: _spaces.discrete(self.spec["n_actions"]) for a in self.possible_agents}
+        self.action_spaces = {
+            a: _spaces.discrete(self.spec["n_actions"]) for a in self.possible_agents
+        }
         self.state_space = _spaces.state_space(self.spec)
         self._actions = np.zeros(n, dtype=np.int32)
 

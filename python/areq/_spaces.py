@@ -280,7 +280,8 @@ def state_bounds(spec: TDict[str, Any]) -> Tuple[np.ndarray, np.ndarray]:
     geo, size = spec["state_geodesic_size"], spec["state_size"]
     # float32 division, as GapEnv::write_observations; P / (rows + cols) grows with the side of a
     # generated maze, so the largest map bounds every smaller one.
-    path_high = np.float32(spec["max_path_length"]) / np.float32(spec["map_rows"] + spec["map_cols"])
+    scale = np.float32(spec["map_rows"] + spec["map_cols"])
+    path_high = np.float32(spec["max_path_length"]) / scale
     low = np.concatenate([np.full(geo, -1.0, np.float32), np.zeros(size - geo, np.float32)])
     high = np.concatenate([np.full(geo, path_high, np.float32), np.ones(size - geo, np.float32)])
     return low, high

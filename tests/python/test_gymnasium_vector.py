@@ -143,7 +143,8 @@ def test_copy_semantics():
         assert b2[k] is not b[k] and b2[k].flags.writeable  # fresh each call
         np.testing.assert_array_equal(a2[k], b2[k])
     assert views.step(actions, copy=True)[0]["goal_dist"] is not a["goal_dist"]
-    assert copies.step(actions, copy=False)[0]["goal_dist"] is copies.step(actions, copy=False)[0]["goal_dist"]
+    view = copies.step(actions, copy=False)[0]["goal_dist"]
+    assert copies.step(actions, copy=False)[0]["goal_dist"] is view
     with pytest.raises(TypeError, match=r"copy = 1 is invalid: expected True or False"):
         areq.EnvPool("small", num_envs=1, copy=1)
 

@@ -16,7 +16,8 @@ import pytest
 import areq
 
 HIDDEN = os.environ.get("AREQ_TEST_HIDE_GYMNASIUM") == "1"
-SCENARIOS = ["default", "small", "large", "huge"]
+# Without gymnasium only the space classes differ (the bounds are the same code): two scenarios.
+SCENARIOS = ["default", "small"] if HIDDEN else ["default", "small", "large", "huge"]
 # Every observation option: the paper's observation, then the extras in each unit and metric.
 OPTIONS = {
     "paper": {},

@@ -38,10 +38,12 @@ def test_space_classes():
     obs_space, act_space = env.observation_space("agent_0"), env.action_space("agent_0")
     if HIDDEN:
         assert areq._spaces.gymnasium is None and areq.pettingzoo is None
+    if areq.pettingzoo is None:
+        assert type(env).__mro__ == (areq.GapEnv, object)
+    if areq._spaces.gymnasium is None:
         assert type(obs_space) is areq.Dict and type(obs_space["goal_dist"]) is areq.Box
         assert type(act_space) is areq.Discrete and act_space.n == 5
         assert type(pool.single_action_space) is areq.MultiDiscrete
-        assert type(env).__mro__ == (areq.GapEnv, object)
         assert type(pool).__mro__ == (areq.EnvPool, object)
         assert pool.metadata["autoreset_mode"] == "NextStep"
     else:

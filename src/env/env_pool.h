@@ -58,7 +58,6 @@ class EnvPool {
     seed_ = seed;
     set_next_episode(0);
   }
-  uint64_t seed() const { return seed_; }
 
   const PoolBuffers& buffers() const { return buffers_; }
   const GapEnv& env(int j) const { return *envs_[j]; }

@@ -1,5 +1,5 @@
 """Bad input raises a Python exception whose message names the bad value and what was expected
-(issue 6; STYLE 6): actions of the wrong shape, dtype or range, unknown scenarios and keys, bad
+(STYLE 6): actions of the wrong shape, dtype or range, unknown scenarios and keys, bad
 values, stepping a finished env. The messages are the C++ library's where it does the check."""
 
 import numpy as np

@@ -1,4 +1,4 @@
-"""areq.EnvPool from Python (issue 6, DESIGN §2 EnvPool, §7): shapes and dtypes, NumPy views on
+"""areq.EnvPool from Python (DESIGN §2 EnvPool, §7): shapes and dtypes, NumPy views on
 the pool's own buffers (no copies), copy=True, values equal to the single-env API, the auto-reset
 rule, thread-count independence, the `active` mask and the GIL released while C++ steps."""
 

@@ -1,4 +1,4 @@
-"""Episode records from Python (DESIGN §2 "Episode record", issue 6): env.record() in the
+"""Episode records from Python (DESIGN §2 "Episode record"): env.record() in the
 JSON-lines format, areq.save_records / areq.load_records round trips that the C++ tools read
 and write, and malformed files rejected with the file and the line."""
 

@@ -1,4 +1,4 @@
-"""The Python GapEnv against the C++ `areq rollout` (issue 6 "Tests", DESIGN §2): the same seed
+"""The Python GapEnv against the C++ `areq rollout` (DESIGN §2): the same seed
 and the same actions give the same episodes — map, starts, positions, collected goals,
 collisions, rewards, flags — and the observations and state match an independent reading of
 DESIGN §2 computed from the C++ records."""

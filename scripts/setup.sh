@@ -10,6 +10,7 @@ PACKAGES=(
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox libgif-dev fonts-dejavu-core chromium python3
   pybind11-dev python3-dev python3-numpy python3-pytest
+  slurm-wlm munge
 )
 
 missing=()

@@ -88,6 +88,18 @@ add_library(areq_plan STATIC
   src/plan/solver.cc)
 target_link_libraries(areq_plan PUBLIC areq_env PRIVATE areq_options)
 
+# sweep/: sweeps of training runs (run list, local and Slurm backends, status; DESIGN §9). It
+# starts `areq train` processes and links no learner, so env-only builds have `areq sweep`.
+add_library(areq_sweep STATIC
+  src/sweep/sweep_spec.cc
+  src/sweep/sweep_store.cc
+  src/sweep/run_folder.cc
+  src/sweep/sweep_task.cc
+  src/sweep/sweep_report.cc
+  src/sweep/backends.cc)
+target_link_libraries(areq_sweep PUBLIC areq_config areq_viz nlohmann_json::nlohmann_json
+                                 PRIVATE yaml-cpp areq_options)
+
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)
   # A LibTorch built with the old C++ ABI (pytorch.org's "pre-cxx11" downloads) cannot link with
@@ -136,8 +148,10 @@ add_executable(areq
   src/app/cmd_plot.cc
   src/app/cmd_summary.cc
   src/app/cmd_replay.cc
-  src/app/cmd_plan.cc)
-target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz areq_plan CLI11::CLI11
+  src/app/cmd_plan.cc
+  src/app/cmd_sweep.cc)
+target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz areq_plan areq_sweep
+                                   CLI11::CLI11
                                    areq_options)
 if(NOT AREQ_ENV_ONLY)
   target_sources(areq PRIVATE src/app/cmd_train.cc)

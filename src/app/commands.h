@@ -21,6 +21,8 @@ Command add_replay_command(CLI::App& app);
 Command add_summary_command(CLI::App& app);
 // `areq plan`: the reference solvers (centralized planner, greedy heuristic) on the test episodes.
 Command add_plan_command(CLI::App& app);
+// `areq sweep`: sweeps of training runs, locally or as a Slurm job array (sweep/, docs/cluster.md).
+Command add_sweep_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);

@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   commands["replay"] = areq::add_replay_command(app);
   commands["summary"] = areq::add_summary_command(app);
   commands["plan"] = areq::add_plan_command(app);
+  commands["sweep"] = areq::add_sweep_command(app);
 #ifdef AREQ_WITH_TORCH
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);

@@ -1,0 +1,42 @@
+# The paper's figure 3 (ICCAS 2023 §6, fig. 3; docs/cluster.md, docs/results.md): every preset of
+# its three panels x 3 seeds, and the three panels drawn from the finished runs.
+#   (a) ablation:   areq, areq_wo_atten, areq_wo_sgeo
+#   (b) UTD:        areq (UTD 3), areq_wo_re (UTD 3), areq_wo_re_utd1 (4x the env steps)
+#   (c) comparison: areq, qplex, areq_wo_re (labelled QMIX), areq_vdn
+# Run:  build/areq sweep run --sweep fig3 --scale quick [--backend slurm ...]
+name: fig3
+presets: [areq, areq_wo_atten, areq_wo_sgeo, areq_wo_re, areq_wo_re_utd1, qplex, areq_vdn]
+seeds: 3
+# Checkpoints hold the replay buffer, so that a preempted and resumed run has exactly the
+# metrics of the same run uninterrupted (DESIGN §8).
+set: {save_buffer: true}
+default_scale: quick
+scales:
+  # A test of the sweep itself: the small scenario, a few hundred env steps.
+  smoke:
+    scenario: small
+    set: {t_max: 800, test_interval: 400, test_nepisode: 4, log_interval: 400,
+          save_interval: 400, batch_size: 4, buffer_size: 64}
+    presets:
+      areq_wo_re_utd1: {t_max: 1600}
+  # A tenth of the paper's budget: 150k env steps per run (600k for UTD 1).
+  quick:
+    set: {t_max: 150000, save_interval: 50000}
+    presets:
+      areq_wo_re_utd1: {t_max: 600000}
+  # The paper's budget: 1.5M env steps per run (the UTD-1 ablation 6M, its preset's t_max).
+  paper:
+    set: {t_max: 1500000, save_interval: 100000}
+    presets:
+      areq_wo_re_utd1: {t_max: 6000000}
+figures:
+  - file: fig3a_ablation.png
+    title: "(a) ablation ({scale})"
+    presets: [areq, areq_wo_atten, areq_wo_sgeo]
+  - file: fig3b_utd.png
+    title: "(b) UTD ({scale})"
+    presets: [areq, areq_wo_re, areq_wo_re_utd1]
+  - file: fig3c_comparison.png
+    title: "(c) comparison ({scale})"
+    presets: [areq, qplex, areq_wo_re, areq_vdn]
+    labels: {areq_wo_re: "QMIX (areq_wo_re)"}

@@ -1,0 +1,150 @@
+// Run-folder markers and status classification (see run_folder.h; DESIGN §9).
+#include "sweep/run_folder.h"
+
+#include <signal.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "viz/run_metrics.h"
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string read_text(const fs::path& path) {
+  std::ifstream in(path);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string first_line(const std::string& text) {
+  const size_t nl = text.find('\n');
+  return nl == std::string::npos ? text : text.substr(0, nl);
+}
+
+}  // namespace
+
+const char* phase_name(RunPhase phase) {
+  switch (phase) {
+    case RunPhase::kDone:
+      return "done";
+    case RunPhase::kRunning:
+      return "running";
+    case RunPhase::kWaiting:
+      return "waiting";
+    case RunPhase::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+std::string last_line(const std::string& text) {
+  size_t end = text.size();
+  while (end > 0) {
+    while (end > 0 && std::isspace(static_cast<unsigned char>(text[end - 1]))) --end;
+    if (end == 0) break;
+    const size_t start = text.rfind('\n', end - 1);
+    const size_t from = start == std::string::npos ? 0 : start + 1;
+    return text.substr(from, end - from);
+  }
+  return "";
+}
+
+std::string short_hostname() {
+  char buf[256] = {0};
+  if (gethostname(buf, sizeof(buf) - 1) != 0) return "localhost";
+  std::string name(buf);
+  const size_t dot = name.find('.');
+  return dot == std::string::npos ? name : name.substr(0, dot);
+}
+
+bool process_alive(int64_t pid) {
+  if (pid <= 0) return false;
+  return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+int64_t newest_checkpoint(const std::string& run_dir) {
+  int64_t newest = -1;
+  std::error_code ec;
+  for (const auto& entry : fs::directory_iterator(fs::path(run_dir) / "checkpoints", ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    if (!fs::exists(entry.path() / "trainer_state.json")) continue;
+    newest = std::max<int64_t>(newest, std::stoll(name));
+  }
+  return newest;
+}
+
+bool read_running_marker(const std::string& run_dir, RunningMarker& out) {
+  const fs::path path = fs::path(run_dir) / kRunningMarker;
+  if (!fs::exists(path)) return false;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(read_text(path));
+    out.host = j.at("host").get<std::string>();
+    out.pid = j.at("pid").get<int64_t>();
+    out.slurm_job = j.value("slurm_job", "");
+    return true;
+  } catch (const std::exception&) {
+    return false;  // being written, or damaged: treated as no marker
+  }
+}
+
+RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
+                       const std::function<bool(int64_t)>& pid_alive) {
+  RunStatus status;
+  const fs::path dir(run_dir);
+  status.checkpoint_t_env = newest_checkpoint(run_dir);
+  if (fs::exists(dir / "metrics.csv")) {
+    try {
+      const RunMetrics m = read_run(run_dir);
+      if (!m.rows.empty()) {
+        status.t_env = static_cast<int64_t>(m.rows.back()[m.column("t_env")]);
+        const size_t col = m.column("test_success_rate");
+        for (auto row = m.rows.rbegin(); row != m.rows.rend(); ++row)
+          if (!std::isnan((*row)[col])) {
+            status.test_success = (*row)[col];
+            break;
+          }
+      }
+    } catch (const std::exception& e) {
+      status.detail = e.what();
+    }
+  }
+  if (fs::exists(dir / kDoneMarker)) {
+    status.phase = RunPhase::kDone;
+    return status;
+  }
+  if (fs::exists(dir / kFailedMarker)) {
+    status.phase = RunPhase::kFailed;
+    const std::string text = read_text(dir / kFailedMarker);
+    status.detail = first_line(text);
+    const size_t log = text.find("\nlog: ");
+    if (log != std::string::npos) status.log = first_line(text.substr(log + 6));
+    return status;
+  }
+  RunningMarker marker;
+  if (read_running_marker(run_dir, marker)) {
+    if (marker.host != this_host || pid_alive(marker.pid)) {
+      status.phase = RunPhase::kRunning;
+      status.where = "host " + marker.host + " pid " + std::to_string(marker.pid);
+      if (!marker.slurm_job.empty()) status.where += ", slurm job " + marker.slurm_job;
+      return status;
+    }
+    status.detail = "stale RUNNING marker (pid " + std::to_string(marker.pid) + " is gone)";
+  }
+  status.phase = RunPhase::kWaiting;
+  return status;
+}
+
+}  // namespace areq

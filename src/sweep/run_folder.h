@@ -1,0 +1,73 @@
+// A sweep run's state, read from its run folder alone (DESIGN §9, docs/cluster.md "Watching"):
+// the markers a sweep task writes beside what `areq train` writes, and the classification that
+// `areq sweep status` prints, so that it works the same for every backend and on a login node.
+//
+//   RUN/DONE                   train exited 0 (the run is complete); holds the attempt's seconds
+//   RUN/FAILED                 the run failed for good: exit code, last log line, log path
+//   RUN/RUNNING                a task is running train in it: {"host", "pid", "slurm_job"}
+//   RUN/sweep_attempts.jsonl   one line per finished attempt: start/resume, exit code, last line
+//   RUN/checkpoints/T/trainer_state.json   the newest complete checkpoint (train)
+//   RUN/metrics.csv            t_env and test_success_rate of the last evaluation (train)
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace areq {
+
+inline const char* const kDoneMarker = "DONE";
+inline const char* const kFailedMarker = "FAILED";
+inline const char* const kRunningMarker = "RUNNING";
+inline const char* const kAttemptsFile = "sweep_attempts.jsonl";
+
+// `areq train`'s exit codes (DESIGN §8, docs/training.md).
+constexpr int kExitOk = 0;
+constexpr int kExitBadInput = 2;
+constexpr int kExitDiverged = 3;
+constexpr int kExitIoError = 74;
+constexpr int kExitStopped = 75;  // stopped by a signal after a checkpoint: resumable
+
+enum class RunPhase { kDone, kRunning, kWaiting, kFailed };
+const char* phase_name(RunPhase phase);  // "done", "running", "waiting", "failed"
+
+struct RunStatus {
+  RunPhase phase = RunPhase::kWaiting;
+  int64_t t_env = -1;             // the last metrics.csv row's t_env (-1: no row)
+  double test_success = -1;       // the last test_success_rate in metrics.csv (-1: none)
+  int64_t checkpoint_t_env = -1;  // the newest complete checkpoint (-1: none)
+  std::string where;              // running: "host H pid P" and the Slurm job when there is one
+  std::string detail;             // failed: the FAILED marker's first line; else notes
+  std::string log;                // failed: the log path the marker names
+};
+
+// What RUNNING holds.
+struct RunningMarker {
+  std::string host;
+  int64_t pid = 0;
+  std::string slurm_job;  // "JOBID_TASKID" under Slurm, else ""
+};
+
+// Classifies RUN_DIR. A RUNNING marker counts when its host is `this_host` and `pid_alive(pid)`,
+// or when it names another host (which this machine cannot check); a marker of this host whose
+// process is gone is stale (the run is waiting). A folder that does not exist is waiting.
+RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
+                       const std::function<bool(int64_t)>& pid_alive);
+
+// The newest complete checkpoint's t_env (checkpoints/T/ with trainer_state.json), or -1.
+int64_t newest_checkpoint(const std::string& run_dir);
+
+// Reads RUN_DIR/RUNNING; false when the file is missing or not a marker.
+bool read_running_marker(const std::string& run_dir, RunningMarker& out);
+
+// The last non-empty line of `text` with trailing whitespace removed ("" when none).
+std::string last_line(const std::string& text);
+
+// This machine's short host name (as `hostname -s`).
+std::string short_hostname();
+
+// kill(pid, 0) succeeds or fails with EPERM.
+bool process_alive(int64_t pid);
+
+}  // namespace areq

@@ -1,0 +1,86 @@
+// Figures and summary.md of a sweep's finished runs (see sweep_report.h).
+#include "sweep/sweep_report.h"
+
+#include <filesystem>
+#include <fstream>
+
+#include "config/scenario_loader.h"
+#include "sweep/run_folder.h"
+#include "viz/gnuplot_curves.h"
+#include "viz/run_summary.h"
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string preset_name(const SweepRun& run) {
+  return is_config_path(run.preset) ? fs::path(run.preset).stem().string() : run.preset;
+}
+
+std::string with_scale(std::string title, const std::string& scale) {
+  const std::string key = "{scale}";
+  for (size_t at = title.find(key); at != std::string::npos; at = title.find(key))
+    title.replace(at, key.size(), scale);
+  return title;
+}
+
+}  // namespace
+
+std::vector<std::string> finished_runs(const std::string& sweep_dir, const SweepFile& sweep,
+                                       const std::vector<std::string>& presets) {
+  std::vector<std::string> dirs;
+  // Grouped by the listed preset order, as the figure's legend lists them.
+  std::vector<std::string> order = presets;
+  if (order.empty())
+    for (const SweepRun& r : sweep.runs) {
+      bool seen = false;
+      for (const std::string& p : order) seen |= p == preset_name(r);
+      if (!seen) order.push_back(preset_name(r));
+    }
+  for (const std::string& p : order)
+    for (const SweepRun& r : sweep.runs) {
+      const std::string dir = run_dir_of(sweep_dir, r.name);
+      if (preset_name(r) == p && fs::exists(fs::path(dir) / kDoneMarker)) dirs.push_back(dir);
+    }
+  return dirs;
+}
+
+int write_report(const std::string& sweep_dir, std::ostream& out, const std::string& gnuplot) {
+  const SweepFile sweep = read_sweep_json(sweep_dir);
+  const std::vector<std::string> all = finished_runs(sweep_dir, sweep, {});
+  if (all.empty()) {
+    out << "report: no finished run in " << sweep_dir << "; nothing drawn" << std::endl;
+    return 1;
+  }
+  for (const SweepFigure& f : sweep.figures) {
+    CurvesOptions curves;
+    curves.run_dirs = finished_runs(sweep_dir, sweep, f.presets);
+    if (curves.run_dirs.empty()) continue;
+    curves.out = (fs::path(sweep_dir) / f.file).string();
+    curves.title = with_scale(f.title, sweep.scale);
+    curves.gnuplot = gnuplot;
+    for (const auto& [preset, text] : f.labels) {
+      bool present = false;
+      for (const std::string& d : curves.run_dirs) present |= run_preset(d) == preset;
+      if (present) curves.labels.emplace_back(preset, text);
+    }
+    write_curves(curves);
+    out << "figure: " << curves.out << std::endl;
+  }
+  std::vector<RunMetrics> runs;
+  for (const std::string& d : all) runs.push_back(read_run(d));
+  const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
+  const fs::path path = fs::path(sweep_dir) / "summary.md";
+  {
+    std::ofstream o(path.string() + ".tmp");
+    o << table;
+    if (!o) throw std::runtime_error("cannot write " + path.string() + ".tmp");
+  }
+  fs::rename(path.string() + ".tmp", path);
+  out << "summary: " << path.string() << "\n" << table << std::flush;
+  return 0;
+}
+
+}  // namespace areq

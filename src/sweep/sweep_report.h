@@ -1,0 +1,26 @@
+// The end of a sweep (DESIGN §9; ICCAS 2023 fig. 3 for configs/sweeps/fig3.yaml): each figure of
+// the sweep description drawn from the finished runs of its presets (`areq plot`'s curves, with
+// the figure's title and legend labels) and SWEEP/summary.md (`areq summary` of every finished
+// run). Run by the local backend when its runs end and by the Slurm backend's dependent job.
+#pragma once
+
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "sweep/sweep_store.h"
+
+namespace areq {
+
+// The finished (DONE) run folders of the sweep whose preset is one of `presets` (all presets
+// when empty), in the sweep's run order.
+std::vector<std::string> finished_runs(const std::string& sweep_dir, const SweepFile& sweep,
+                                       const std::vector<std::string>& presets);
+
+// Draws the figures and summary.md; prints "figure: FILE" and "summary: FILE" lines, then the
+// summary. A figure none of whose presets has a finished run is skipped. Returns 0, or 1 when
+// no run has finished.
+int write_report(const std::string& sweep_dir, std::ostream& out,
+                 const std::string& gnuplot = "gnuplot");
+
+}  // namespace areq

@@ -1,0 +1,140 @@
+// SWEEP/sweep.json (see sweep_store.h; DESIGN §9).
+#include "sweep/sweep_store.h"
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "env/scenario.h"
+#include "env/strings.h"
+
+namespace areq {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+nlohmann::json run_json(const SweepRun& r) {
+  return {{"name", r.name},         {"preset", r.preset},       {"seed", r.seed},
+          {"scenario", r.scenario}, {"overrides", r.overrides}, {"t_max", r.t_max}};
+}
+
+std::string describe(const SweepRun& r) {
+  std::string s = "preset " + r.preset + ", seed " + std::to_string(r.seed);
+  if (!r.scenario.empty()) s += ", scenario " + r.scenario;
+  s += ", t_max " + std::to_string(r.t_max) + ", set [" + join(r.overrides, " ") + "]";
+  return s;
+}
+
+}  // namespace
+
+std::string sweep_json_path(const std::string& sweep_dir) {
+  return (fs::path(sweep_dir) / "sweep.json").string();
+}
+std::string run_dir_of(const std::string& sweep_dir, const std::string& run_name) {
+  return (fs::path(sweep_dir) / run_name).string();
+}
+std::string log_path_of(const std::string& sweep_dir, const std::string& run_name) {
+  return (fs::path(sweep_dir) / "logs" / (run_name + ".log")).string();
+}
+
+std::string sweep_json_text(const SweepFile& sweep) {
+  nlohmann::json j;
+  j["name"] = sweep.name;
+  j["scale"] = sweep.scale;
+  j["runs"] = nlohmann::json::array();
+  for (const SweepRun& r : sweep.runs) j["runs"].push_back(run_json(r));
+  j["figures"] = nlohmann::json::array();
+  for (const SweepFigure& f : sweep.figures) {
+    nlohmann::json labels = nlohmann::json::array();
+    for (const auto& [preset, text] : f.labels) labels.push_back({preset, text});
+    j["figures"].push_back(
+        {{"file", f.file}, {"title", f.title}, {"presets", f.presets}, {"labels", labels}});
+  }
+  return j.dump(2) + "\n";
+}
+
+SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
+  try {
+    const nlohmann::json j = nlohmann::json::parse(text);
+    SweepFile s;
+    s.name = j.at("name").get<std::string>();
+    s.scale = j.at("scale").get<std::string>();
+    for (const auto& r : j.at("runs")) {
+      SweepRun run;
+      run.name = r.at("name").get<std::string>();
+      run.preset = r.at("preset").get<std::string>();
+      run.seed = r.at("seed").get<int64_t>();
+      run.scenario = r.at("scenario").get<std::string>();
+      run.overrides = r.at("overrides").get<std::vector<std::string>>();
+      run.t_max = r.at("t_max").get<int64_t>();
+      s.runs.push_back(run);
+    }
+    for (const auto& f : j.at("figures")) {
+      SweepFigure fig;
+      fig.file = f.at("file").get<std::string>();
+      fig.title = f.at("title").get<std::string>();
+      fig.presets = f.at("presets").get<std::vector<std::string>>();
+      for (const auto& l : f.at("labels"))
+        fig.labels.emplace_back(l.at(0).get<std::string>(), l.at(1).get<std::string>());
+      s.figures.push_back(fig);
+    }
+    return s;
+  } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(source + ": not a sweep description (" + e.what() + ")");
+  }
+}
+
+SweepFile read_sweep_json(const std::string& sweep_dir) {
+  const std::string path = sweep_json_path(sweep_dir);
+  std::ifstream in(path);
+  if (!in)
+    throw ConfigError("no sweep description " + path +
+                      " (is this a sweep folder? `areq sweep run --out DIR` writes it)");
+  std::stringstream text;
+  text << in.rdbuf();
+  return parse_sweep_json(text.str(), path);
+}
+
+void write_sweep_json(const std::string& sweep_dir, const SweepFile& sweep) {
+  const std::string path = sweep_json_path(sweep_dir);
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp);
+    out << sweep_json_text(sweep);
+    out.flush();
+    if (!out) throw std::runtime_error("cannot write " + tmp);
+  }
+  fs::rename(tmp, path);
+}
+
+SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {
+  SweepFile merged = existing;
+  merged.name = added.name;
+  merged.scale = added.scale;
+  merged.figures = added.figures;
+  for (const SweepRun& r : added.runs) {
+    bool found = false;
+    for (const SweepRun& old : existing.runs) {
+      if (old.name != r.name) continue;
+      found = true;
+      if (run_json(old) != run_json(r))
+        throw ConfigError("the sweep folder already has a run " + r.name +
+                          " with other settings (" + describe(old) + "; now " + describe(r) +
+                          "): use another --out, or remove that run folder and its entry");
+    }
+    if (!found) merged.runs.push_back(r);
+  }
+  return merged;
+}
+
+const SweepRun& find_run(const SweepFile& sweep, const std::string& name) {
+  for (const SweepRun& r : sweep.runs)
+    if (r.name == name) return r;
+  std::vector<std::string> names;
+  for (const SweepRun& r : sweep.runs) names.push_back(r.name);
+  throw ConfigError("the sweep has no run '" + name + "' (runs: " + join(names) + ")");
+}
+
+}  // namespace areq

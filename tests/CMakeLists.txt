@@ -53,6 +53,8 @@ add_test(NAME replay_cli_uses_the_record_fov
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/replay_fov_test.sh $<TARGET_FILE:areq>)
 set_tests_properties(replay_cli_uses_the_record_fov PROPERTIES LABELS viz TIMEOUT 120)
 areq_test_binary(plan_tests plan areq_plan areq_config)
+# sweep/: run lists, sweep files, tasks, status, the Slurm scripts (no LibTorch).
+areq_test_binary(sweep_tests sweep areq_sweep)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.

@@ -1,0 +1,336 @@
+// A sweep task and the run-folder state it leaves (sweep/sweep_task.h, sweep/run_folder.h,
+// DESIGN §9): start / resume / skip decisions, DONE, the FAILED rule (exit 3 at once, the same
+// failure twice, or kMaxFailedAttempts), signal forwarding to train, and `sweep status`'s
+// classification of hand-made run folders. `areq train` is played by small shell scripts.
+#include "sweep/sweep_task.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <sstream>
+#include <thread>
+
+#include "common/files.h"
+#include "env/scenario.h"
+#include "sweep/run_folder.h"
+#include "sweep/sweep_store.h"
+
+namespace areq {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct TaskFixture : ::testing::Test {
+  fs::path dir;
+  SweepRun run;
+  void SetUp() override {
+    dir = fs::temp_directory_path() /
+          ("areq_sweep_task_" +
+           std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    run.name = "areq__seed0";
+    run.preset = "areq";
+    run.seed = 0;
+    run.scenario = "small";
+    run.overrides = {"torch_threads=1", "t_max=800"};
+    run.t_max = 800;
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  fs::path run_dir() const { return dir / run.name; }
+  // A fake `areq` whose `train` runs BODY (bash; "$@" are the arguments after "train").
+  std::string fake_areq(const std::string& body) {
+    const fs::path p = dir / "fake_areq.sh";
+    test::write_text(p, "#!/bin/bash\nshift\necho \"$@\" >> '" + (dir / "calls.txt").string() +
+                            "'\n" + body + "\n");
+    fs::permissions(p, fs::perms::owner_all);
+    return p.string();
+  }
+  int task(const std::string& areq, std::string* printed = nullptr) {
+    TaskOptions o;
+    o.sweep_dir = dir.string();
+    o.run = run;
+    o.areq = areq;
+    o.host = "testhost";
+    std::ostringstream out;
+    const int code = run_task(o, out);
+    if (printed) *printed = out.str();
+    return code;
+  }
+  std::string calls() const { return test::read_text(dir / "calls.txt"); }
+};
+
+TEST(TrainCommand, StartAndResume) {
+  SweepRun r;
+  r.preset = "areq";
+  r.seed = 2;
+  r.scenario = "small";
+  r.overrides = {"torch_threads=1", "t_max=800", "blas_threads=1"};
+  EXPECT_EQ(
+      train_command(r, "/s/areq__seed2", "/bin/areq", false),
+      (std::vector<std::string>{"/bin/areq", "train", "--config", "areq", "--seed", "2", "--out",
+                                "/s/areq__seed2", "--scenario", "small", "--set", "torch_threads=1",
+                                "--set", "t_max=800", "--set", "blas_threads=1"}));
+  EXPECT_EQ(train_command(r, "/s/areq__seed2", "/bin/areq", true),
+            (std::vector<std::string>{"/bin/areq", "train", "--resume", "/s/areq__seed2", "--set",
+                                      "torch_threads=1", "--set", "blas_threads=1"}));
+}
+
+TEST_F(TaskFixture, SuccessWritesDoneAndIsSkippedAfterwards) {
+  const std::string areq = fake_areq("echo training; echo '{\"run\": 1}'; exit 0");
+  std::string out;
+  EXPECT_EQ(task(areq, &out), 0);
+  EXPECT_NE(out.find("start: " + run_dir().string()), std::string::npos);
+  EXPECT_NE(out.find("finished: " + run_dir().string()), std::string::npos);
+  EXPECT_TRUE(fs::exists(run_dir() / kDoneMarker));
+  EXPECT_FALSE(fs::exists(run_dir() / kRunningMarker));
+  EXPECT_EQ(calls(), "--config areq --seed 0 --out " + run_dir().string() +
+                         " --scenario small --set torch_threads=1 --set t_max=800\n");
+  const std::vector<Attempt> a = read_attempts(run_dir().string());
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].action, "start");
+  EXPECT_EQ(a[0].exit_code, 0);
+  EXPECT_EQ(a[0].last_line, "{\"run\": 1}");
+  EXPECT_EQ(a[0].host, "testhost");
+  // The log holds the attempt's header and train's output.
+  const std::string log = test::read_text(log_path_of(dir.string(), run.name));
+  EXPECT_NE(log.find("=== areq sweep: start areq__seed0"), std::string::npos);
+  EXPECT_NE(log.find("training\n"), std::string::npos);
+
+  EXPECT_EQ(task(areq, &out), 0);
+  EXPECT_EQ(out, "done already: " + run_dir().string() + "\n");
+  EXPECT_EQ(read_attempts(run_dir().string()).size(), 1u);  // train not started again
+}
+
+TEST_F(TaskFixture, ResumesFromACheckpointAndStartsAgainWithoutOne) {
+  // A first attempt that leaves a run folder without a checkpoint and stops.
+  fs::create_directories(run_dir());
+  test::write_text(run_dir() / "config.yaml", "name: areq\n");
+  test::write_text(run_dir() / "metrics.csv", "t_env\n0\n");
+  const std::string areq = fake_areq("exit 75");
+  std::string out;
+  EXPECT_EQ(task(areq, &out), 75);
+  EXPECT_NE(out.find("stopped: "), std::string::npos);
+  // No checkpoint: the folder was cleared and train started from scratch.
+  EXPECT_FALSE(fs::exists(run_dir() / "config.yaml"));
+  EXPECT_FALSE(fs::exists(run_dir() / "metrics.csv"));
+  EXPECT_FALSE(fs::exists(run_dir() / kFailedMarker));
+  EXPECT_NE(calls().find("--config areq"), std::string::npos);
+
+  // With a complete checkpoint (trainer_state.json) the next attempt resumes the newest one;
+  // a checkpoint folder without it is incomplete and ignored.
+  fs::create_directories(run_dir() / "checkpoints" / "400");
+  test::write_text(run_dir() / "checkpoints" / "400" / "trainer_state.json", "{}");
+  fs::create_directories(run_dir() / "checkpoints" / "800");
+  test::write_text(run_dir() / "checkpoints" / "400" / "kept", "");
+  EXPECT_EQ(newest_checkpoint(run_dir().string()), 400);
+  fs::remove(dir / "calls.txt");
+  EXPECT_EQ(task(fake_areq("exit 0"), &out), 0);
+  EXPECT_NE(out.find("start: " + run_dir().string() + " (resume from the checkpoint at t_env 400)"),
+            std::string::npos);
+  EXPECT_EQ(calls(), "--resume " + run_dir().string() + " --set torch_threads=1\n");
+  EXPECT_TRUE(fs::exists(run_dir() / "checkpoints" / "400" / "kept"));
+  const std::vector<Attempt> a = read_attempts(run_dir().string());
+  ASSERT_EQ(a.size(), 2u);  // the record survived the clearing
+  EXPECT_EQ(a[0].exit_code, 75);
+  EXPECT_EQ(a[1].action, "resume");
+}
+
+TEST_F(TaskFixture, TheSameFailureTwiceMarksTheRunFailed) {
+  const std::string areq = fake_areq("echo 'areq: error: disk full' >&2; exit 74");
+  std::string out;
+  EXPECT_EQ(task(areq, &out), 74);
+  EXPECT_NE(out.find("failed: " + run_dir().string() + " (exit 74: areq: error: disk full"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(run_dir() / kFailedMarker));
+  EXPECT_EQ(task(areq, &out), 74);
+  EXPECT_NE(out.find("FAILED: "), std::string::npos);
+  const std::string marker = test::read_text(run_dir() / kFailedMarker);
+  EXPECT_EQ(marker, "exit 74, the same failure twice (exit 74): areq: error: disk full\nlog: " +
+                        log_path_of(dir.string(), run.name) + "\n");
+  // Not retried: the next task only reports it.
+  EXPECT_EQ(task(areq, &out), 1);
+  EXPECT_NE(out.find("failed already: "), std::string::npos);
+  EXPECT_EQ(read_attempts(run_dir().string()).size(), 2u);
+  const RunStatus s = classify_run(run_dir().string(), "testhost", [](int64_t) { return false; });
+  EXPECT_EQ(s.phase, RunPhase::kFailed);
+  EXPECT_EQ(s.detail, "exit 74, the same failure twice (exit 74): areq: error: disk full");
+  EXPECT_EQ(s.log, log_path_of(dir.string(), run.name));
+}
+
+TEST_F(TaskFixture, DivergedFailsAtOnce) {
+  std::string out;
+  EXPECT_EQ(task(fake_areq("echo 'areq: error: non-finite loss at update 7'; exit 3"), &out), 3);
+  EXPECT_EQ(test::read_text(run_dir() / kFailedMarker).substr(0, 40),
+            std::string("exit 3, diverged (exit 3): areq: error: non-finite loss at update 7")
+                .substr(0, 40));
+}
+
+TEST(FailureVerdict, Rules) {
+  auto att = [](int code, const std::string& line) {
+    Attempt a;
+    a.exit_code = code;
+    a.last_line = line;
+    return a;
+  };
+  EXPECT_EQ(failure_verdict({att(2, "x")}), "");
+  EXPECT_EQ(failure_verdict({att(2, "x"), att(2, "x")}), "the same failure twice (exit 2)");
+  EXPECT_EQ(failure_verdict({att(2, "x"), att(2, "y")}), "");
+  EXPECT_EQ(failure_verdict({att(2, "x"), att(137, "x")}), "");
+  // Stops and successes between failures do not count; the two failures still match.
+  EXPECT_EQ(failure_verdict({att(2, "x"), att(75, "stopped"), att(2, "x")}),
+            "the same failure twice (exit 2)");
+  EXPECT_EQ(failure_verdict({att(2, "a"), att(2, "b"), att(2, "c")}), "3 failed attempts");
+  EXPECT_EQ(failure_verdict({att(3, "nan")}), "diverged (exit 3)");
+  EXPECT_EQ(failure_verdict({att(75, "stopped")}), "");
+}
+
+TEST_F(TaskFixture, ASignalIsForwardedToTrain) {
+  // train: waits for SIGUSR1 and then "checkpoints" and exits 75, as `areq train` does.
+  const fs::path started = dir / "started";
+  const std::string areq =
+      fake_areq("trap 'echo checkpoint written; exit 75' USR1\ntouch '" + started.string() +
+                "'\nfor i in $(seq 100); do sleep 0.1; done\nexit 9");
+  std::thread signaller([&] {
+    for (int i = 0; i < 100 && !fs::exists(started); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    kill(getpid(), SIGUSR1);
+  });
+  std::string out;
+  const int code = task(areq, &out);
+  signaller.join();
+  EXPECT_EQ(code, 75);
+  const std::vector<Attempt> a = read_attempts(run_dir().string());
+  ASSERT_EQ(a.size(), 1u);
+  EXPECT_EQ(a[0].last_line, "checkpoint written");
+  EXPECT_FALSE(fs::exists(run_dir() / kRunningMarker));
+  EXPECT_FALSE(fs::exists(run_dir() / kFailedMarker));
+}
+
+TEST_F(TaskFixture, ALiveTaskElsewhereIsNotStartedTwice) {
+  fs::create_directories(run_dir());
+  test::write_text(run_dir() / kRunningMarker,
+                   "{\"host\": \"othernode\", \"pid\": 12, \"slurm_job\": \"5_1\"}\n");
+  std::string out;
+  EXPECT_EQ(task(fake_areq("exit 0"), &out), 0);
+  EXPECT_NE(out.find("running elsewhere: " + run_dir().string() +
+                     " (host othernode pid 12, slurm job 5_1"),
+            std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "calls.txt"));
+  // A marker of this host whose process is gone is stale: the run starts.
+  test::write_text(run_dir() / kRunningMarker,
+                   "{\"host\": \"testhost\", \"pid\": 2147483000, \"slurm_job\": \"\"}\n");
+  EXPECT_EQ(task(fake_areq("exit 0"), &out), 0);
+  EXPECT_TRUE(fs::exists(run_dir() / kDoneMarker));
+}
+
+// `sweep status` from hand-made folders.
+struct StatusFixture : TaskFixture {
+  RunStatus status_of(const std::string& name, std::function<bool(int64_t)> alive) {
+    return classify_run((dir / name).string(), "thishost", alive);
+  }
+  void make(const std::string& name, const std::string& metrics) {
+    fs::create_directories(dir / name);
+    if (!metrics.empty()) test::write_text(dir / name / "metrics.csv", metrics);
+  }
+};
+
+const char* const kMetrics =
+    "t_env,episodes,test_success_rate,loss\n0,0,0.25,\n400,8,0.5,1.5\n600,12,,1.25\n";
+
+TEST_F(StatusFixture, ClassifiesEachState) {
+  const auto alive = [](int64_t pid) { return pid == 4242; };
+  make("done", kMetrics);
+  test::write_text(dir / "done" / kDoneMarker, "12\n");
+  RunStatus s = status_of("done", alive);
+  EXPECT_EQ(s.phase, RunPhase::kDone);
+  EXPECT_EQ(s.t_env, 600);
+  EXPECT_DOUBLE_EQ(s.test_success, 0.5);  // the last row with a test value
+
+  make("running", kMetrics);
+  test::write_text(dir / "running" / kRunningMarker,
+                   "{\"host\": \"thishost\", \"pid\": 4242, \"slurm_job\": \"9_3\"}");
+  s = status_of("running", alive);
+  EXPECT_EQ(s.phase, RunPhase::kRunning);
+  EXPECT_EQ(s.t_env, 600);
+  EXPECT_EQ(s.where, "host thishost pid 4242, slurm job 9_3");
+
+  make("stale", "t_env,test_success_rate\n0,0.125\n");
+  test::write_text(dir / "stale" / kRunningMarker, "{\"host\": \"thishost\", \"pid\": 17}");
+  fs::create_directories(dir / "stale" / "checkpoints" / "0");
+  test::write_text(dir / "stale" / "checkpoints" / "0" / "trainer_state.json", "{}");
+  s = status_of("stale", alive);
+  EXPECT_EQ(s.phase, RunPhase::kWaiting);
+  EXPECT_EQ(s.checkpoint_t_env, 0);
+  EXPECT_NE(s.detail.find("stale RUNNING marker (pid 17 is gone)"), std::string::npos);
+
+  make("remote", "");
+  test::write_text(dir / "remote" / kRunningMarker, "{\"host\": \"node7\", \"pid\": 17}");
+  s = status_of("remote", alive);
+  EXPECT_EQ(s.phase, RunPhase::kRunning);
+  EXPECT_EQ(s.t_env, -1);
+  EXPECT_EQ(s.test_success, -1);
+
+  make("failed", "");
+  test::write_text(dir / "failed" / kFailedMarker, "exit 2, 3 failed attempts: bad\nlog: /x.log\n");
+  s = status_of("failed", alive);
+  EXPECT_EQ(s.phase, RunPhase::kFailed);
+  EXPECT_EQ(s.detail, "exit 2, 3 failed attempts: bad");
+  EXPECT_EQ(s.log, "/x.log");
+
+  s = status_of("not_there", alive);
+  EXPECT_EQ(s.phase, RunPhase::kWaiting);
+  EXPECT_EQ(s.checkpoint_t_env, -1);
+  EXPECT_EQ(s.t_env, -1);
+}
+
+TEST(LastLine, SkipsBlankEnds) {
+  EXPECT_EQ(last_line("a\nb\n\n  \n"), "b");
+  EXPECT_EQ(last_line("only"), "only");
+  EXPECT_EQ(last_line("\n\n"), "");
+  EXPECT_EQ(last_line("x\r\n"), "x");
+}
+
+TEST(SweepStore, RoundTripAndMergeConflicts) {
+  SweepFile a;
+  a.name = "fig3";
+  a.scale = "smoke";
+  SweepRun r;
+  r.name = "areq__seed0";
+  r.preset = "areq";
+  r.overrides = {"t_max=800"};
+  r.t_max = 800;
+  a.runs = {r};
+  a.figures = {{"f.png", "(a) {scale}", {"areq"}, {{"areq", "AREQ"}}}};
+  const SweepFile back = parse_sweep_json(sweep_json_text(a), "x");
+  EXPECT_EQ(sweep_json_text(back), sweep_json_text(a));
+  EXPECT_EQ(back.figures[0].labels[0].second, "AREQ");
+
+  SweepFile more = a;
+  more.runs[0].name = "areq__seed1";
+  more.runs[0].seed = 1;
+  const SweepFile merged = merge_sweep(a, more);
+  ASSERT_EQ(merged.runs.size(), 2u);
+  EXPECT_EQ(merged.runs[1].name, "areq__seed1");
+  EXPECT_EQ(merge_sweep(a, a).runs.size(), 1u);
+
+  SweepFile other = a;
+  other.runs[0].t_max = 900;
+  try {
+    merge_sweep(a, other);
+    FAIL() << "a changed run was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("already has a run areq__seed0 with other settings "
+                                         "(preset areq, seed 0, t_max 800"),
+              std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(parse_sweep_json("{\"name\": 1}", "s.json"), ConfigError);
+  EXPECT_THROW(find_run(a, "qplex__seed0"), ConfigError);
+}
+
+}  // namespace
+}  // namespace areq

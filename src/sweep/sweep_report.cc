@@ -54,9 +54,13 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
     out << "report: no finished run in " << sweep_dir << "; nothing drawn" << std::endl;
     return 1;
   }
-  for (const SweepFigure& f : sweep.figures) {
+  // A sweep without figures of its own (presets and seeds from the command line): one figure of
+  // every preset.
+  std::vector<SweepFigure> figures = sweep.figures;
+  if (figures.empty()) figures.push_back({"curves.png", sweep.name, {}, {}});
+  for (const SweepFigure& f : figures) {
     CurvesOptions curves;
-    curves.run_dirs = finished_runs(sweep_dir, sweep, f.presets);
+    curves.run_dirs = finished_runs(sweep_dir, sweep, f.presets);  // all presets when none
     if (curves.run_dirs.empty()) continue;
     curves.out = (fs::path(sweep_dir) / f.file).string();
     curves.title = with_scale(f.title, sweep.scale);

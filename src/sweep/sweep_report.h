@@ -18,7 +18,8 @@ std::vector<std::string> finished_runs(const std::string& sweep_dir, const Sweep
                                        const std::vector<std::string>& presets);
 
 // Draws the figures and summary.md; prints "figure: FILE" and "summary: FILE" lines, then the
-// summary. A figure none of whose presets has a finished run is skipped. Returns 0, or 1 when
+// summary. A figure none of whose presets has a finished run is skipped; a sweep without
+// figures gets SWEEP/curves.png of every preset. Returns 0, or 1 when
 // no run has finished.
 int write_report(const std::string& sweep_dir, std::ostream& out,
                  const std::string& gnuplot = "gnuplot");

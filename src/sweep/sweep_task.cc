@@ -27,32 +27,39 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The train child, for the signal handler; a signal that comes before it exists is kept.
-volatile sig_atomic_t g_child = 0;
-volatile sig_atomic_t g_pending_signal = 0;
+// The signal handler only records what came and who sent it; the wait loop passes it on.
+volatile sig_atomic_t g_signal = 0;
+volatile sig_atomic_t g_sender = 0;
 
-void forward_signal(int sig) {
-  const pid_t child = g_child;
-  if (child > 0)
-    kill(child, sig);
-  else
-    g_pending_signal = sig;
+void record_signal(int sig, siginfo_t* info, void*) {
+  g_sender = info ? info->si_pid : 0;
+  g_signal = sig;
 }
 
 const int kForwarded[] = {SIGTERM, SIGINT, SIGHUP, SIGUSR1};
 
-void install_forwarding() {
+void install_recording() {
   struct sigaction sa {};
-  sa.sa_handler = forward_signal;
+  sa.sa_sigaction = record_signal;
   sigemptyset(&sa.sa_mask);
-  sa.sa_flags = 0;  // no SA_RESTART: waitpid returns EINTR and is called again
+  sa.sa_flags = SA_SIGINFO;
   for (int sig : kForwarded) sigaction(sig, &sa, nullptr);
+  g_signal = 0;
 }
 
 void restore_default_signals() {
   for (int sig : kForwarded) signal(sig, SIG_DFL);
-  g_child = 0;
-  g_pending_signal = 0;
+}
+
+// Slurm's step daemon signals every process of a job (scancel, the time limit, a preemption),
+// train included: passing its signal on would deliver it twice, which train reads as "stop at
+// once". Everything else (the batch shell's warning, the local pool, a user's kill) is passed on.
+bool reaches_train_directly(pid_t sender) {
+  if (sender <= 0) return false;
+  std::ifstream comm("/proc/" + std::to_string(sender) + "/comm");
+  std::string name;
+  std::getline(comm, name);
+  return name == "slurmstepd";
 }
 
 std::string read_text(const fs::path& path) {
@@ -108,7 +115,7 @@ int spawn_and_wait(const std::vector<std::string>& argv, const std::string& log)
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
-  install_forwarding();
+  install_recording();
   pid_t pid = 0;
   const int rc = posix_spawn(&pid, argv[0].c_str(), &actions, &attr, args.data(), environ);
   posix_spawn_file_actions_destroy(&actions);
@@ -117,14 +124,23 @@ int spawn_and_wait(const std::vector<std::string>& argv, const std::string& log)
     restore_default_signals();
     throw std::runtime_error("cannot run '" + argv[0] + "': " + std::strerror(rc));
   }
-  g_child = pid;
-  if (g_pending_signal != 0) kill(pid, g_pending_signal);
+  // Polled (10 Hz) rather than a blocking waitpid, so that a signal recorded just before the
+  // call is still passed on at once.
   int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) {
+  for (;;) {
+    if (g_signal != 0) {
+      const int sig = g_signal;
+      const pid_t sender = g_sender;
+      g_signal = 0;
+      if (!reaches_train_directly(sender)) kill(pid, sig);
+    }
+    const pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (done < 0 && errno != EINTR) {
       restore_default_signals();
       throw std::runtime_error(std::string("waitpid: ") + std::strerror(errno));
     }
+    usleep(100 * 1000);
   }
   restore_default_signals();
   return WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);

@@ -1,8 +1,9 @@
 // One task of a sweep (DESIGN §9, docs/cluster.md "What a task does"): the same for the local
 // backend and for each Slurm array task. It decides from the run folder alone what to do — skip
 // a finished or failed run, resume from the newest complete checkpoint, or start from scratch —
-// runs `areq train` with its output appended to the run's log, forwards SIGTERM / SIGINT /
-// SIGHUP / SIGUSR1 to it (train checkpoints and exits 75, "stopped, resumable"), and records the
+// runs `areq train` with its output appended to the run's log, passes SIGTERM / SIGINT / SIGHUP /
+// SIGUSR1 on to it once (train checkpoints and exits 75, "stopped, resumable"; a signal from
+// Slurm's slurmstepd is not passed on, as it reaches train itself), and records the
 // attempt: DONE on exit 0; FAILED at once on exit 3 (diverged), or when two failed attempts in a
 // row end with the same exit code and last log line, or after kMaxFailedAttempts failures.
 #pragma once

@@ -137,6 +137,8 @@ start() {
 
   mkdir -p "$dir"
   chmod 755 "$dir"  # munged insists that every folder above its socket is searchable by all
+  runuser -u munge -- test -x "$dir" ||
+    die "the munge user cannot reach $dir: every folder above it must be searchable (chmod o+x)" 2
   rm -rf "$dir/state" "$dir/spool" "$dir/log" "$dir/munge/run"
   mkdir -p "$dir/state" "$dir/spool" "$dir/log" "$dir/munge/run"
   chmod 700 "$dir/state" "$dir/spool"

@@ -62,6 +62,14 @@ if(NOT AREQ_ENV_ONLY)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_fig3_test.sh
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(reproduce_fig3_smoke PROPERTIES LABELS sweep TIMEOUT 300)
+  # The Slurm backend on a real one-node Slurm that the test starts and stops
+  # (scripts/slurm_local.sh): a warned task checkpoints, requeues itself and resumes exactly.
+  # Skipped (exit 77) only where Slurm cannot run: not root, or slurm-wlm / munge missing.
+  add_test(NAME slurm_sweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/slurm_sweep_test.sh
+                   ${CMAKE_SOURCE_DIR} $<TARGET_FILE:areq>)
+  set_tests_properties(slurm_sweep PROPERTIES LABELS "slurm;sweep" TIMEOUT 600
+                                              SKIP_RETURN_CODE 77)
   # `areq eval --all-checkpoints` against `areq eval --checkpoint T` for each checkpoint.
   add_test(NAME eval_all_checkpoints
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/eval_all_checkpoints_test.sh

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# scripts/reproduce_fig3.sh at --scale smoke: runs finish and are marked DONE; a second call
-# skips them; a run whose last checkpoint and DONE marker are gone (as if killed after its first
-# checkpoint) resumes from the checkpoint it has and ends with one metrics row per evaluation.
+# scripts/reproduce_fig3.sh (`areq sweep run --sweep fig3`) at --scale smoke: runs finish and are
+# marked DONE; the panels and summary.md are drawn; a second call skips them; a run whose last
+# checkpoint and DONE marker are gone (as if killed after its first checkpoint) resumes from the
+# checkpoint it has and ends with one metrics row per evaluation.
 # Usage: reproduce_fig3_test.sh SOURCE_DIR BUILD_DIR
 set -euo pipefail
 src="$1" build="$2"
@@ -33,17 +34,22 @@ grep -q '^| areq_wo_re_utd1 | 1 | 1600 |' "$out/summary.md" || fail "summary lac
 "${sweep[@]}" >"$out/second.txt"
 [ "$(grep -c '^done already' "$out/second.txt")" = 2 ] || fail "second call re-ran: $(cat "$out/second.txt")"
 
-# Simulate a kill after the first checkpoint: drop DONE and the final checkpoint.
-rm "$out/areq__seed0/DONE"
-rm -r "$out/areq__seed0/checkpoints/800"
-touch "$out/areq__seed0/checkpoints/400/kept"  # survives only if the run is resumed, not redone
-"${sweep[@]}" >"$out/third.txt"
-grep -q '^start: .*areq__seed0' "$out/third.txt" || fail "areq was not restarted: $(cat "$out/third.txt")"
-[ -e "$out/areq__seed0/checkpoints/400/kept" ] || fail "areq was started again, not resumed"
-[ -d "$out/areq__seed0/checkpoints/800" ] || fail "resumed run wrote no final checkpoint"
-[ -e "$out/areq__seed0/DONE" ] || fail "resumed run not marked DONE"
-[ "$(tail -n +2 "$out/areq__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = "0 400 800 " ] ||
-  fail "after resume, t_env column: $(cut -d, -f1 "$out/areq__seed0/metrics.csv" | tr '\n' ' ')"
+# Simulate a kill after the first checkpoint: drop DONE and the final checkpoint. Only the newest
+# checkpoint holds the replay buffer, so this run (a folder of its own) saves none.
+kill=("$src/scripts/reproduce_fig3.sh" --scale smoke --seeds 1 --jobs 2 --presets areq
+      --out "$out/kill" --build "$build" -- --set save_buffer=false)
+"${kill[@]}" >"$out/kill_first.txt"
+rm "$out/kill/areq__seed0/DONE"
+rm -r "$out/kill/areq__seed0/checkpoints/800"
+touch "$out/kill/areq__seed0/checkpoints/400/kept"  # survives only if the run is resumed, not redone
+"${kill[@]}" >"$out/third.txt"
+grep -q '^start: .*areq__seed0 (resume from the checkpoint at t_env 400)' "$out/third.txt" ||
+  fail "areq was not resumed: $(cat "$out/third.txt")"
+[ -e "$out/kill/areq__seed0/checkpoints/400/kept" ] || fail "areq was started again, not resumed"
+[ -d "$out/kill/areq__seed0/checkpoints/800" ] || fail "resumed run wrote no final checkpoint"
+[ -e "$out/kill/areq__seed0/DONE" ] || fail "resumed run not marked DONE"
+[ "$(tail -n +2 "$out/kill/areq__seed0/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = "0 400 800 " ] ||
+  fail "after resume, t_env column: $(cut -d, -f1 "$out/kill/areq__seed0/metrics.csv" | tr '\n' ' ')"
 
 # Bad arguments name the value.
 if "$src/scripts/reproduce_fig3.sh" --scale huge 2>"$out/err.txt"; then fail "--scale huge accepted"; fi

@@ -55,6 +55,10 @@ set_tests_properties(replay_cli_uses_the_record_fov PROPERTIES LABELS viz TIMEOU
 areq_test_binary(plan_tests plan areq_plan areq_config)
 # sweep/: run lists, sweep files, tasks, status, the Slurm scripts (no LibTorch).
 areq_test_binary(sweep_tests sweep areq_sweep)
+# `areq sweep run --backend local` and `sweep status` with a stand-in for `areq train` (any build).
+add_test(NAME sweep_local_backend
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sweep_local_test.sh $<TARGET_FILE:areq>)
+set_tests_properties(sweep_local_backend PROPERTIES LABELS sweep TIMEOUT 120)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.

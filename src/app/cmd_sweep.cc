@@ -250,8 +250,11 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
   lo.sweep_binary = self;
   lo.areq = areq;
   lo.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
-  const int code = run_local(lo, std::cout);
+  int code = run_local(lo, std::cout);
   if (code == kExitStopped) return code;
+  // Runs marked FAILED before this call count as failed too.
+  for (const SweepRun& r : runs)
+    if (fs::exists(fs::path(run_dir_of(out, r.name)) / kFailedMarker)) code = 1;
   const int report = write_report(out, std::cout);
   return code != 0 ? code : report;
 }

@@ -151,7 +151,7 @@ int run_local(const LocalOptions& opt, std::ostream& out) {
         << elsewhere << " run by another process" << std::endl;
     return 1;
   }
-  out << "all runs finished in " << opt.sweep_dir << std::endl;
+  out << "sweep: every run started here finished (" << opt.sweep_dir << ")" << std::endl;
   return 0;
 }
 

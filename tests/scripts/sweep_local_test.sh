@@ -1,0 +1,125 @@
+#!/usr/bin/env bash
+# `areq sweep run --backend local` and `areq sweep status` (DESIGN §9, docs/cluster.md) with a
+# stand-in for `areq train` (a bash script with train's exit codes and run-folder files), so that
+# it runs in every build: finished runs are DONE and skipped, a run that fails the same way twice
+# is FAILED with its log path and not retried until --retry-failed, Ctrl-C (SIGINT) stops every
+# run resumably (exit 75) and the same command resumes them, bad input names the value.
+# Usage: sweep_local_test.sh AREQ
+set -euo pipefail
+areq="$(realpath "$1")"
+tmp="$(mktemp -d)"
+trap 'rm -rf "$tmp"' EXIT
+fail() { echo "FAIL: $*" >&2; exit 1; }
+cd "$tmp"
+
+# train --config P --seed S --out DIR --set t_max=N ... | train --resume DIR: one metrics row and
+# checkpoint per 400 env steps (0.1 s each); SIGINT/SIGTERM/SIGUSR1 -> checkpoint, exit 75;
+# FAKE_FAIL_SEED=S makes seed S fail with exit 74.
+fake="$tmp/fake_areq"
+cat >"$fake" <<'FAKE'
+#!/bin/bash
+[ "$1" = train ] || exit 2
+shift
+[ "$1" = --help ] && exit 0
+resume="" out="" seed="" tmax=""
+while [ $# -gt 0 ]; do
+  case "$1" in
+    --resume) resume=1 out="$2" ;;
+    --out) out="$2" ;;
+    --seed) seed="$2" ;;
+    --set) case "$2" in t_max=*) tmax="${2#t_max=}" ;; esac ;;
+  esac
+  shift 2
+done
+if [ -n "$resume" ]; then
+  read -r seed tmax <"$out/fake_run"
+  t="$(ls "$out/checkpoints" | sort -n | tail -n 1)"
+  awk -F, -v t="$t" 'NR == 1 || $1 <= t' "$out/metrics.csv" >"$out/m.tmp"
+  mv "$out/m.tmp" "$out/metrics.csv"
+  echo "resumed at t_env $t"
+else
+  [ "${FAKE_FAIL_SEED:-}" = "$seed" ] && { echo "areq: error: disk full" >&2; exit 74; }
+  [ ! -e "$out/config.yaml" ] || { echo "areq: error: $out holds a run" >&2; exit 2; }
+  mkdir -p "$out"
+  echo "$seed $tmax" >"$out/fake_run"
+  echo "name: ${out##*/}" | sed 's/__seed.*//' >"$out/config.yaml"
+  echo "t_env,test_success_rate,test_goals_found_mean" >"$out/metrics.csv"
+  echo "0,0,0" >>"$out/metrics.csv"
+  t=0
+fi
+stop=0
+trap 'stop=1' INT TERM USR1
+while [ "$t" -lt "$tmax" ]; do
+  sleep 0.1
+  t=$((t + 400))
+  echo "$t,0.5,1.5" >>"$out/metrics.csv"
+  mkdir -p "$out/checkpoints/$t"
+  echo '{}' >"$out/checkpoints/$t/trainer_state.json"
+  if [ "$stop" = 1 ]; then echo "areq: stopped at t_env $t"; exit 75; fi
+done
+echo '{"run": "done"}'
+FAKE
+chmod +x "$fake"
+
+out="$tmp/s1"
+sweep=("$areq" sweep run --presets areq,qplex --seeds 2 --set t_max=1600 --jobs 2 --out "$out"
+       --areq "$fake")
+code=0
+FAKE_FAIL_SEED=1 "${sweep[@]}" >"$tmp/first.txt" || code=$?
+[ "$code" = 1 ] || fail "a sweep with failed runs exited $code: $(cat "$tmp/first.txt")"
+for r in areq__seed0 qplex__seed0; do [ -e "$out/$r/DONE" ] || fail "$r not DONE"; done
+[ "$(wc -l <"$out/areq__seed1/sweep_attempts.jsonl")" = 2 ] || fail "areq__seed1 not tried twice"
+"$areq" sweep status "$out" >"$tmp/status1.txt"
+grep -q '^areq__seed0   done  t_env 1600/1600  test success 0.5$' "$tmp/status1.txt" ||
+  fail "status of a done run: $(cat "$tmp/status1.txt")"
+grep -qF "areq__seed1   failed  exit 74, the same failure twice (exit 74): areq: error: disk full  (log: $out/logs/areq__seed1.log)" \
+  "$tmp/status1.txt" || fail "status of a failed run: $(cat "$tmp/status1.txt")"
+grep -q '^4 runs: 2 done, 0 running, 0 waiting, 2 failed$' "$tmp/status1.txt" || fail "totals"
+[ "$(head -c 4 "$out/curves.png" | tail -c 3)" = PNG ] || fail "no curves.png of the finished runs"
+grep -q '^| areq | 1 | 1600 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
+
+# Run again: finished runs skipped, failed ones not retried.
+code=0
+"${sweep[@]}" >"$tmp/second.txt" || code=$?
+[ "$code" = 1 ] || fail "second call exited $code"
+[ "$(grep -c '^done already: ' "$tmp/second.txt")" = 2 ] || fail "second call: $(cat "$tmp/second.txt")"
+[ "$(grep -c '^failed already: ' "$tmp/second.txt")" = 2 ] || fail "failed runs were retried"
+"${sweep[@]}" --retry-failed >"$tmp/third.txt" || fail "--retry-failed: $(cat "$tmp/third.txt")"
+grep -q '^retrying: .*areq__seed1$' "$tmp/third.txt" || fail "no retry: $(cat "$tmp/third.txt")"
+"$areq" sweep status "$out" | grep -q '^4 runs: 4 done, 0 running, 0 waiting, 0 failed$' ||
+  fail "not all done after --retry-failed"
+
+# SIGINT stops every run at a checkpoint (exit 75); the same command resumes them.
+out2="$tmp/s2"
+long=("$areq" sweep run --presets areq,qplex --set t_max=8000 --jobs 2 --out "$out2" --areq "$fake")
+"${long[@]}" >"$tmp/long1.txt" &
+pid=$!
+rows() { [ "$(cat "$out2"/{areq,qplex}__seed0/metrics.csv 2>/dev/null | wc -l)" -ge 8 ]; }
+for _ in $(seq 100); do rows && break; sleep 0.1; done
+rows || fail "the long runs did not start"
+kill -INT "$pid"
+code=0
+wait "$pid" || code=$?
+[ "$code" = 75 ] || fail "a stopped sweep exited $code: $(cat "$tmp/long1.txt")"
+[ "$(grep -c '^stopped: ' "$tmp/long1.txt")" = 2 ] || fail "not both stopped: $(cat "$tmp/long1.txt")"
+"$areq" sweep status "$out2" >"$tmp/status2.txt"
+[ "$(grep -c 'waiting  resumes from the checkpoint at t_env' "$tmp/status2.txt")" = 2 ] ||
+  fail "status after the stop: $(cat "$tmp/status2.txt")"
+"${long[@]}" >"$tmp/long2.txt" || fail "resume: $(cat "$tmp/long2.txt")"
+[ "$(grep -c '^start: .* (resume from the checkpoint at t_env' "$tmp/long2.txt")" = 2 ] ||
+  fail "not resumed: $(cat "$tmp/long2.txt")"
+expected="$(seq 0 400 8000 | tr '\n' ' ')"
+for r in areq__seed0 qplex__seed0; do
+  [ "$(tail -n +2 "$out2/$r/metrics.csv" | cut -d, -f1 | tr '\n' ' ')" = "$expected" ] ||
+    fail "$r t_env column: $(cut -d, -f1 "$out2/$r/metrics.csv" | tr '\n' ' ')"
+done
+
+# Bad input names the value.
+"$areq" sweep plan --presets areq,nope 2>"$tmp/err1.txt" && fail "unknown preset accepted"
+grep -q "run nope__seed0: unknown preset 'nope'" "$tmp/err1.txt" || fail "$(cat "$tmp/err1.txt")"
+"$areq" sweep plan --presets areq --backend pbs 2>"$tmp/err2.txt" && fail "--backend pbs accepted"
+grep -q -- "--backend pbs: expected local or slurm" "$tmp/err2.txt" || fail "$(cat "$tmp/err2.txt")"
+"$areq" sweep run --presets areq --set t_max=9 --out "$out" --areq "$fake" 2>"$tmp/err3.txt" &&
+  fail "a changed run was accepted"
+grep -q "already has a run areq__seed0 with other settings" "$tmp/err3.txt" || fail "$(cat "$tmp/err3.txt")"
+echo "sweep local backend: ok"

@@ -29,7 +29,7 @@ while [ $# -gt 0 ]; do
     --presets) presets="$2"; shift 2 ;;
     --build) build="$2"; shift 2 ;;
     --) shift; break ;;
-    -h|--help) sed -n '2,20p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "reproduce_fig3.sh: unknown argument '$1' (see --help)" >&2; exit 2 ;;
   esac
 done

@@ -172,17 +172,18 @@ std::vector<std::string> runs_to_start(const std::string& out, const std::vector
   return names;
 }
 
+// `areq --help` lists the subcommands; an env-only build lists no `train`.
 void check_train_binary(const std::string& areq) {
   ProcessResult r;
   try {
-    r = run_process({areq, "train", "--help"});
+    r = run_process({areq, "--help"});
   } catch (const std::exception& e) {
     throw ConfigError("--areq " + areq + ": " + e.what());
   }
-  if (r.exit_code != 0)
+  if (r.exit_code != 0 || r.output.find("\n  train ") == std::string::npos)
     throw ConfigError("--areq " + areq +
-                      ": this binary has no `train` (built with AREQ_ENV_ONLY?); pass --areq "
-                      "with a LibTorch build of areq");
+                      ": this binary has no `train` subcommand (an AREQ_ENV_ONLY build?); pass "
+                      "--areq with a LibTorch build of areq");
 }
 
 int run_plan_or_run(const SweepArgs& a, bool run) {

@@ -8,7 +8,8 @@
 #
 # Usage: scripts/slurm_local.sh start|stop|status|env
 #   start   start munged, slurmctld and slurmd; wait (bounded) until sinfo shows the node idle
-#   stop    cancel every job, stop the daemons (TERM, then KILL), check that none is left
+#   stop    cancel every job, stop the daemons (TERM, then KILL) and what is left of the jobs'
+#           processes (KILL), check that none is left
 #   status  the daemons' pids, sinfo and squeue; exit 0 when all three daemons run, 3 when none
 #   env     print `export SLURM_CONF=...` (use: eval "$(scripts/slurm_local.sh env)")
 # Environment:
@@ -198,6 +199,28 @@ our_stepds() {
   done
 }
 
+# Every descendant of the given pids.
+descendants() {
+  local pid child
+  for pid in "$@"; do
+    for child in $(pgrep -P "$pid" || true); do
+      echo "$child"
+      descendants "$child"
+    done
+  done
+}
+
+# The processes of this cluster's jobs: below our step daemons, or a batch script from our spool
+# folder (and what it started) that outlived its step daemon.
+our_job_procs() {
+  local pid scripts=()
+  for pid in $(pgrep -f "$dir/spool/" || true); do
+    [ "$pid" != $$ ] && scripts+=("$pid")
+  done
+  printf '%s\n' "${scripts[@]}"
+  descendants "$@" "${scripts[@]}"
+}
+
 stop() {
   if [ -n "$(slurmctld_pid || true)" ]; then
     local jobs
@@ -208,17 +231,20 @@ stop() {
       wait_for 30 "the jobs to end" bash -c '[ -z "$(squeue -h -o %A)" ]' || true
     fi
   fi
-  local stepds
+  local stepds procs
   stepds="$(our_stepds | tr '\n' ' ')"
+  # shellcheck disable=SC2086  # pids, one word each
+  procs="$(our_job_procs $stepds | sort -u | tr '\n' ' ')"
   stop_daemon slurmd "$dir/slurmd.pid"
   stop_daemon slurmctld "$dir/slurmctld.pid"
   stop_daemon munged "$dir/munge/run/munged.pid"
   local pid left=""
-  for pid in $stepds; do
-    kill -0 "$pid" 2>/dev/null && { kill -KILL "$pid" 2>/dev/null || true; }
+  for pid in $stepds $procs; do
+    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && { kill -KILL "$pid" 2>/dev/null || true; }
   done
-  for pid in $stepds $(munged_pid || true) $(slurmctld_pid || true) $(slurmd_pid || true); do
-    kill -0 "$pid" 2>/dev/null && left+=" $pid"
+  sleep 0.2
+  for pid in $stepds $procs $(munged_pid || true) $(slurmctld_pid || true) $(slurmd_pid || true); do
+    [ -n "$pid" ] && kill -0 "$pid" 2>/dev/null && left+=" $pid"
   done
   [ -z "$left" ] || die "still running after stop: pid$left"
   say "stopped (files in $dir)"

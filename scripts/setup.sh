@@ -12,6 +12,8 @@ PACKAGES=(
   gnuplot-nox libgif-dev fonts-dejavu-core chromium python3
   pybind11-dev python3-dev python3-numpy python3-pytest
   python3-venv python3-torch  # the .venv step below; torch: examples/supersuit_dqn.py
+  slurm-wlm munge             # scripts/slurm_local.sh: the single-node Slurm of the tests
+  clang libclang-rt-14-dev zlib1g-dev  # scripts/fuzz.sh (libFuzzer); buffer.bin's deflate
 )
 
 missing=()

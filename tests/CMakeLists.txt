@@ -54,6 +54,12 @@ add_test(NAME replay_cli_uses_the_record_fov
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/replay_fov_test.sh $<TARGET_FILE:areq>)
 set_tests_properties(replay_cli_uses_the_record_fov PROPERTIES LABELS viz TIMEOUT 120)
 areq_test_binary(plan_tests plan areq_plan areq_config)
+# sweep/: run lists, sweep files, tasks, status, the Slurm scripts (no LibTorch).
+areq_test_binary(sweep_tests sweep areq_sweep)
+# `areq sweep run --backend local` and `sweep status` with a stand-in for `areq train` (any build).
+add_test(NAME sweep_local_backend
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sweep_local_test.sh $<TARGET_FILE:areq>)
+set_tests_properties(sweep_local_backend PROPERTIES LABELS sweep TIMEOUT 120)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.
@@ -61,6 +67,14 @@ if(NOT AREQ_ENV_ONLY)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_fig3_test.sh
                    ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
   set_tests_properties(reproduce_fig3_smoke PROPERTIES LABELS sweep TIMEOUT 300)
+  # The Slurm backend on a real one-node Slurm that the test starts and stops
+  # (scripts/slurm_local.sh): a warned task checkpoints, requeues itself and resumes exactly.
+  # Skipped (exit 77) only where Slurm cannot run: not root, or slurm-wlm / munge missing.
+  add_test(NAME slurm_sweep
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/slurm_sweep_test.sh
+                   ${CMAKE_SOURCE_DIR} $<TARGET_FILE:areq>)
+  set_tests_properties(slurm_sweep PROPERTIES LABELS "slurm;sweep" TIMEOUT 600
+                                              SKIP_RETURN_CODE 77)
   # `areq eval --all-checkpoints` against `areq eval --checkpoint T` for each checkpoint.
   add_test(NAME eval_all_checkpoints
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/eval_all_checkpoints_test.sh

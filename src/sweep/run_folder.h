@@ -2,7 +2,7 @@
 // the markers a sweep task writes beside what `areq train` writes, and the classification that
 // `areq sweep status` prints, so that it works the same for every backend and on a login node.
 //
-//   RUN/DONE                   train exited 0 (the run is complete); holds the attempt's seconds
+//   RUN/DONE                   the run is complete: written by train as its last act
 //   RUN/FAILED                 the run failed for good: exit code, last log line, log path
 //   RUN/RUNNING                a task is running train in it: {"host", "pid", "slurm_job"}
 //   RUN/sweep_attempts.jsonl   one line per finished attempt: start/resume, exit code, last line

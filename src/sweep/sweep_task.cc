@@ -289,7 +289,10 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
   append_line(dir / kAttemptsFile, attempt_json(attempt).dump());
 
   if (code == kExitOk) {
-    write_text(dir / kDoneMarker, format_seconds(seconds) + "\n");
+    // train writes DONE itself as its last act ({"t_env", "wall_time_s"}, which a later
+    // `train --resume` reads to see that the run is complete); an older train did not.
+    if (!fs::exists(dir / kDoneMarker))
+      write_text(dir / kDoneMarker, format_seconds(seconds) + "\n");
     fs::remove(dir / kRunningMarker);
     out << "finished: " << dir.string() << " (" << format_seconds(seconds) << " s)" << std::endl;
     return 0;

@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The whole test suite, from a clean clone: installs the Debian packages, builds, runs every test
 # with ctest (the Python package's pytest suites, label `python`, and the headless-Chromium test
-# of the replay viewer included), then rebuilds the environment, config, viz and planner tests
-# under AddressSanitizer + UndefinedBehaviorSanitizer and runs them again.
+# of the replay viewer included), then rebuilds the common, environment, config, viz, planner and
+# sweep tests under AddressSanitizer + UndefinedBehaviorSanitizer and runs them again, then runs
+# each libFuzzer target of the parsers of user files for AREQ_FUZZ_SECONDS (default 30) under
+# ASan + UBSan (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -12,7 +14,10 @@ scripts/build.sh build -DAREQ_PYTHON=ON  # ON: a missing Python toolchain fails 
 echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 
-echo "== tests under ASan + UBSan (env, config, viz, plan) =="
+echo "== tests under ASan + UBSan (common, env, config, viz, plan, sweep) =="
 CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON -DAREQ_ENV_ONLY=ON
 (cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
-  ctest --output-on-failure -j "$(nproc)" -L 'env|config|viz|plan')
+  ctest --output-on-failure -j "$(nproc)" -L 'common|env|config|viz|plan|sweep')
+
+echo "== fuzzing (libFuzzer, ASan + UBSan): ${AREQ_FUZZ_SECONDS:-30} s per target =="
+scripts/fuzz.sh "${AREQ_FUZZ_SECONDS:-30}"

@@ -1,0 +1,45 @@
+// Helpers shared by the libFuzzer targets (DESIGN §8 "parsers of user files are fuzzed"): the
+// input as a string, split into parts, and written to a per-process file for the parsers that
+// read files.
+#pragma once
+
+#include <unistd.h>
+
+#include <cstdint>
+#include <fstream>
+#include <string>
+#include <vector>
+
+namespace areq::fuzz {
+
+inline std::string as_string(const uint8_t* data, size_t size) {
+  return std::string(reinterpret_cast<const char*>(data), size);
+}
+
+// The text before the first NUL byte, and the lines after it.
+inline std::pair<std::string, std::vector<std::string>> split_at_nul(const std::string& input) {
+  const size_t nul = input.find('\0');
+  std::vector<std::string> lines;
+  if (nul == std::string::npos) return {input, lines};
+  std::string rest = input.substr(nul + 1), line;
+  for (char c : rest) {
+    if (c == '\n') {
+      lines.push_back(line);
+      line.clear();
+    } else {
+      line += c;
+    }
+  }
+  if (!line.empty()) lines.push_back(line);
+  return {input.substr(0, nul), lines};
+}
+
+// Writes `text` to /tmp/areq_fuzz_<tag>_<pid>.<ext> and returns the path.
+inline std::string write_temp(const std::string& tag, const std::string& ext,
+                              const std::string& text) {
+  const std::string path = "/tmp/areq_fuzz_" + tag + "_" + std::to_string(::getpid()) + "." + ext;
+  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
+  return path;
+}
+
+}  // namespace areq::fuzz

@@ -2,8 +2,8 @@
 # with PRIMAL2-style shortest-path hints appended to goal_dist, per sector and move, from the
 # maze paths of the whole map (docs/environment.md, "Extra global observations"). Global map
 # knowledge beyond the paper's observation; the first setting measured here to pass 0.9 test
-# success within 1.5M env steps (seeds 0 and 1: 0.963 and 0.936 final on 512 test episodes,
-# >= 0.89 from 700k on; docs/results.md, session 15).
+# success within 1.5M env steps (three seeds: 0.963 / 0.936 / 0.930 final on 512 test episodes,
+# first >= 0.9 at 600-700k; measured 2026-12-15; docs/findings.md, "Move hints").
 name: areq_hints
 agent: attention
 ensemble_size: 4

@@ -1,8 +1,9 @@
 # AREQ with in-view move hints (not in the paper): `areq_hints` with the hints computed from the
 # paths inside each agent's own FOV window, so they add no information to the paper's
 # observation, only the route through the visible walls (docs/environment.md, "Extra global
-# observations"). Seed 0 learns faster than areq_tdl early and ends level with it (0.807 on 512
-# test episodes; docs/results.md, session 15).
+# observations"). It learns faster than areq_tdl early and ends a little above it (seeds 0 and
+# 1: 0.807 and 0.836 on 512 test episodes, against 0.785 and 0.789; measured 2026-12-15;
+# docs/findings.md, "Move hints").
 name: areq_hints_view
 agent: attention
 ensemble_size: 4

@@ -137,7 +137,7 @@ TEST(EpisodeRecord, ParsesHandWrittenLine) {
   EXPECT_EQ(r.steps[1].collected, (std::vector<int>{0}));
   EXPECT_EQ(r.steps[1].reward, 4.0);
   EXPECT_TRUE(r.terminated);
-  EXPECT_EQ(r.fov, 0);  // a record without "fov" (written before session 6) does not say
+  EXPECT_EQ(r.fov, 0);  // a record without "fov" (written before commit dedee0d) does not say
   const EpisodeRecord with_fov =
       parse_json_line(line.substr(0, line.size() - 1) + R"(,"fov":5})", "hand");
   EXPECT_EQ(with_fov.fov, 5);

@@ -435,7 +435,7 @@ TEST(RunConfig, ResolvedYamlWritesDoublesReadably) {
   EXPECT_TRUE(contains(text, "epsilon_finish: 0.05\n"));
 }
 
-// A run folder from before a key existed (here td_lambda and double_q, added in later sessions)
+// A run folder from before a key existed (here td_lambda and double_q are taken out of its config)
 // loads with default.yaml's values for the missing keys, and the caller learns which they were.
 TEST(RunConfig, ResolvedConfigFromAnOlderBuildTakesMissingKeysFromDefaults) {
   const RunConfig c = load("areq", "small", {"lr=0.001", "seed=7"});

@@ -153,7 +153,8 @@ if(NOT AREQ_ENV_ONLY)
   add_library(areq_learner_bench STATIC
     src/bench/flops.cc
     src/bench/pymarl_qmix.cc
-    src/bench/learner_bench.cc)
+    src/bench/learner_bench.cc
+    src/bench/checkpoint_bench.cc)
   target_link_libraries(areq_learner_bench PUBLIC areq_run PRIVATE areq_options)
 endif()
 

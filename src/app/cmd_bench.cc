@@ -1,11 +1,13 @@
 // `areq bench`: benchmarks. `bench env` measures env-step throughput (see bench/env_bench.h);
-// `bench learner` (LibTorch builds only) measures learner updates (bench/learner_bench.h).
+// `bench learner` (LibTorch builds only) measures learner updates (bench/learner_bench.h),
+// `bench checkpoint` checkpoint sizes and save/load times (bench/checkpoint_bench.h).
 #include <iostream>
 #include <memory>
 
 #include "app/commands.h"
 #include "bench/env_bench.h"
 #ifdef AREQ_WITH_TORCH
+#include "bench/checkpoint_bench.h"
 #include "bench/learner_bench.h"
 #endif
 
@@ -47,9 +49,19 @@ Command add_bench_command(CLI::App& app) {
   learner->add_flag("!--no-naive", lopt->naive, "Skip the per-step-loop update");
   learner->add_flag("!--no-pymarl", lopt->pymarl, "Skip the pymarl-style QMIX update");
   learner->add_option("--profile", lopt->profile, "Write a Chrome trace of one update here");
-  return [opt, lopt, env] {
+  auto copt = std::make_shared<CheckpointBenchOptions>();
+  CLI::App* ckpt = bench->add_subcommand(
+      "checkpoint", "Checkpoint sizes and save/load times (networks; buffer.bin of N episodes)");
+  ckpt->add_option("--config", copt->config, "Preset or YAML file")->capture_default_str();
+  ckpt->add_option("--scenario", copt->scenario, "Scenario (overrides the preset's)");
+  ckpt->add_option("--set", copt->overrides, "Override a key: key=value (repeatable)");
+  ckpt->add_option("--episodes", copt->episodes, "Episodes in the buffer (repeatable)")
+      ->capture_default_str();
+  ckpt->add_option("--dir", copt->dir, "Folder for the files (default: the system's temp)");
+  return [opt, lopt, copt, env, learner] {
     if (env->parsed()) return run_env_bench(*opt, std::cout);
-    return run_learner_bench(*lopt, std::cout);
+    if (learner->parsed()) return run_learner_bench(*lopt, std::cout);
+    return run_checkpoint_bench(*copt, std::cout);
   };
 #else
   return [opt] { return run_env_bench(*opt, std::cout); };

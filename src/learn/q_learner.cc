@@ -302,6 +302,9 @@ void QLearner::load(const std::string& dir) {
   updates_ = words[0].item<int64_t>();
   uint64_t state[4];
   for (int i = 0; i < 4; ++i) state[i] = static_cast<uint64_t>(words[1 + i].item<int64_t>());
+  if ((state[0] | state[1] | state[2] | state[3]) == 0 || updates_ < 0)
+    throw ConfigError("checkpoint file '" + file("learner_state.pt") +
+                      "' is damaged (a negative update count or an all-zero generator state)");
   rng_.set_state(state);
 }
 

@@ -126,6 +126,9 @@ TrainerState TrainerState::parse(const std::string& text, const std::string& pat
       r.fail("act_rng", "4 decimal strings of 64-bit words");
     }
   }
+  // xoshiro256's all-zero state only ever yields zeros: no generator reaches it, so a checkpoint
+  // that holds it is damaged (resumed, its rejection sampling would never return).
+  if (s.act_rng == std::array<uint64_t, 4>{}) r.fail("act_rng", "a generator state, not all zeros");
   if (j.contains("pending_episodes")) {
     const json& list = j.at("pending_episodes");
     if (!list.is_array()) r.fail("pending_episodes", "an array of episodes");

@@ -524,8 +524,8 @@ void expect_same_metrics(const fs::path& a, const fs::path& b) {
   ASSERT_EQ(ma.rows.size(), mb.rows.size());
   for (size_t r = 0; r < ma.rows.size(); ++r) {
     for (size_t c = 0; c < ma.header.size(); ++c) {
-      if (!timing_column(ma.header[c]))
-        EXPECT_EQ(ma.rows[r][c], mb.rows[r][c]) << "row " << r << " column " << ma.header[c];
+      if (timing_column(ma.header[c])) continue;
+      EXPECT_EQ(ma.rows[r][c], mb.rows[r][c]) << "row " << r << " column " << ma.header[c];
     }
   }
 }

@@ -67,8 +67,11 @@ def test_pool_active_mask(pool):
 
 
 def test_pool_constructor_values():
-    with pytest.raises(ValueError, match=r"num_envs = 0 is invalid: expected an integer >= 1"):
+    with pytest.raises(ValueError, match=r"num_envs = 0 is invalid: expected an integer in \[1, 65536\]"):
         areq.EnvPool("default", num_envs=0)
+    # A typo's 10**9 envs is refused before anything is allocated.
+    with pytest.raises(ValueError, match=r"num_envs = 1000000000 is invalid"):
+        areq.EnvPool("default", num_envs=10**9)
     with pytest.raises(ValueError, match=r"num_threads = 0 is invalid: expected an integer >= 1"):
         areq.EnvPool("default", num_envs=2, num_threads=0)
     with pytest.raises(ValueError, match=r"seed = -1 is invalid: expected an integer in \[0, 2\*\*64\)"):

@@ -72,3 +72,13 @@ def test_malformed_records_name_the_file_and_line(tmp_path):
     with pytest.raises(ValueError, match=r"record 1: not a valid episode record"):
         areq.save_records(tmp_path / "out.jsonl", [json.loads(good), bad])
     assert not (tmp_path / "out.jsonl").exists()
+
+
+def test_binary_garbage_is_a_readable_error(tmp_path):
+    path = tmp_path / "garbage.jsonl"
+    path.write_bytes(bytes(range(256)) * 8)
+    with pytest.raises(ValueError) as e:
+        areq.load_records(path)
+    message = str(e.value)
+    assert f"{path}:1: not a valid episode record" in message
+    assert message.isascii() and message.isprintable(), message

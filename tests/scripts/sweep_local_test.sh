@@ -18,6 +18,8 @@ cd "$tmp"
 fake="$tmp/fake_areq"
 cat >"$fake" <<'FAKE'
 #!/bin/bash
+# `--help` lists a train subcommand, as a LibTorch build's does (sweep run checks for it).
+[ "$1" = --help ] && { printf 'SUBCOMMANDS:\n  train                       Train\n'; exit 0; }
 [ "$1" = train ] || exit 2
 shift
 [ "$1" = --help ] && exit 0

@@ -3,8 +3,11 @@
 
 #include <zlib.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <nlohmann/json.hpp>
+#include <type_traits>
 
 #include "common/errors.h"
 #include "env/scenario.h"  // ConfigError
@@ -15,37 +18,112 @@ namespace {
 
 constexpr char kMagic[] = "AREQBUF2\n";
 
-// Row indices (into the tensor viewed as [C * steps, cols]) of the committed episodes' real
-// rows: steps 0..length for observations, 0..length-1 for transitions.
-torch::Tensor filled_rows(const BufferRing& ring, int64_t steps, bool per_observation) {
-  std::vector<int64_t> rows;
-  for (size_t i = 0; i < ring.slots.size(); ++i) {
-    const int64_t n = ring.lengths[i] + (per_observation ? 1 : 0);
-    for (int64_t t = 0; t < n; ++t) rows.push_back(ring.slots[i] * steps + t);
+// A field viewed as rows of `cols` values: row (slot, t) starts at base + (slot * steps + t) *
+// cols.
+template <typename T>
+struct Rows {
+  T* base;
+  int64_t steps, cols;
+  T* row(int64_t slot, int64_t t) const { return base + (slot * steps + t) * cols; }
+};
+
+template <typename T>
+Rows<T> rows_of(const torch::Tensor& x) {
+  return {static_cast<T*>(x.data_ptr()), x.size(1), x.numel() / (x.size(0) * x.size(1))};
+}
+
+// The real steps of the committed episode i: 0..length for observations, 0..length-1 else.
+int64_t real_steps(const BufferRing& ring, size_t i, bool per_observation) {
+  return ring.lengths[i] + (per_observation ? 1 : 0);
+}
+
+// Column classes: every value 0 or 1 (a bit), an integer in [0, 255] (a byte), else a word.
+enum ColumnClass : uint8_t { kWord = 0, kByte = 1, kBit = 2 };
+
+template <typename T>
+ColumnClass class_of(T v) {
+  if constexpr (std::is_floating_point_v<T>) {
+    if (!(v >= 0 && v <= 255) || v != static_cast<T>(static_cast<uint8_t>(v)) || std::signbit(v))
+      return kWord;
+  } else if (v < 0 || v > 255) {
+    return kWord;
   }
-  return torch::tensor(rows, torch::kInt64);
+  return v == 0 || v == 1 ? kBit : kByte;
 }
 
-torch::Tensor as_rows(const torch::Tensor& x) { return x.reshape({x.size(0) * x.size(1), -1}); }
-
-// Columns whose every value is an integer in [0, 255] (and not -0.0): stored as bytes.
-torch::Tensor byte_columns(const torch::Tensor& rows) {
-  if (rows.size(0) == 0) return torch::ones({rows.size(1)}, torch::kBool);
-  if (rows.is_floating_point())
-    return ((rows == rows.round()) & (rows >= 0) & (rows <= 255) & ~torch::signbit(rows)).all(0);
-  return ((rows >= 0) & (rows <= 255)).all(0);
+// Appends one field: a class byte per column, then per real row its bit columns packed eight to
+// a byte, its byte columns, and its other columns as raw words. Two passes over the real rows.
+template <typename T>
+void encode_field(const torch::Tensor& x, const BufferRing& ring, bool per_observation,
+                  std::string& body, int64_t& byte_count) {
+  const Rows<const T> r = rows_of<const T>(x);
+  std::vector<uint8_t> cls(static_cast<size_t>(r.cols), kBit);
+  for (size_t i = 0; i < ring.slots.size(); ++i)
+    for (int64_t t = 0; t < real_steps(ring, i, per_observation); ++t) {
+      const T* row = r.row(ring.slots[i], t);
+      for (int64_t c = 0; c < r.cols; ++c) cls[c] = std::min<uint8_t>(cls[c], class_of(row[c]));
+    }
+  std::vector<int64_t> bits, bytes, words;
+  for (int64_t c = 0; c < r.cols; ++c)
+    (cls[c] == kBit ? bits : cls[c] == kByte ? bytes : words).push_back(c);
+  byte_count = static_cast<int64_t>(bits.size() + bytes.size());
+  body.append(reinterpret_cast<const char*>(cls.data()), cls.size());
+  std::vector<char> line((bits.size() + 7) / 8 + bytes.size() + words.size() * sizeof(T));
+  for (size_t i = 0; i < ring.slots.size(); ++i)
+    for (int64_t t = 0; t < real_steps(ring, i, per_observation); ++t) {
+      const T* row = r.row(ring.slots[i], t);
+      char* out = line.data();
+      std::fill(out, out + (bits.size() + 7) / 8, 0);
+      for (size_t b = 0; b < bits.size(); ++b)
+        if (row[bits[b]] != 0) out[b / 8] = static_cast<char>(out[b / 8] | (1 << (b % 8)));
+      out += (bits.size() + 7) / 8;
+      for (int64_t c : bytes) *out++ = static_cast<char>(static_cast<uint8_t>(row[c]));
+      for (int64_t c : words) {
+        std::memcpy(out, &row[c], sizeof(T));
+        out += sizeof(T);
+      }
+      body.append(line.data(), line.size());
+    }
 }
 
-std::string tensor_bytes(const torch::Tensor& x) {
-  const torch::Tensor c = x.contiguous();
-  return std::string(static_cast<const char*>(c.data_ptr()), c.numel() * c.element_size());
-}
-
-void bytes_into(const std::string& body, size_t& at, torch::Tensor& x, const std::string& path) {
-  const size_t n = static_cast<size_t>(x.numel() * x.element_size());
-  if (at + n > body.size()) throw ConfigError(path + ": buffer checkpoint is truncated");
-  std::memcpy(x.data_ptr(), body.data() + at, n);
-  at += n;
+// Reads one field back into x: zeroes each committed slot's padding rows and fills its real
+// rows. `at` advances through the body.
+template <typename T>
+void decode_field(torch::Tensor& x, const BufferRing& ring, bool per_observation,
+                  const std::string& body, size_t& at, const std::string& path) {
+  const Rows<T> r = rows_of<T>(x);
+  auto take = [&](size_t n) {
+    if (at + n > body.size()) throw ConfigError(path + ": buffer checkpoint is truncated");
+    const char* p = body.data() + at;
+    at += n;
+    return p;
+  };
+  const char* cls = take(static_cast<size_t>(r.cols));
+  std::vector<int64_t> bits, bytes, words;
+  for (int64_t c = 0; c < r.cols; ++c) {
+    if (cls[c] != kBit && cls[c] != kByte && cls[c] != kWord)
+      throw ConfigError(path + ": buffer checkpoint is damaged (column classes)");
+    (cls[c] == kBit ? bits : cls[c] == kByte ? bytes : words).push_back(c);
+  }
+  const size_t bit_bytes = (bits.size() + 7) / 8;
+  const size_t line = bit_bytes + bytes.size() + words.size() * sizeof(T);
+  for (size_t i = 0; i < ring.slots.size(); ++i) {
+    const int64_t n = real_steps(ring, i, per_observation);
+    for (int64_t t = 0; t < n; ++t) {
+      T* row = r.row(ring.slots[i], t);
+      const char* in = take(line);
+      for (size_t b = 0; b < bits.size(); ++b)
+        row[bits[b]] = static_cast<T>((static_cast<uint8_t>(in[b / 8]) >> (b % 8)) & 1);
+      in += bit_bytes;
+      for (int64_t c : bytes) row[c] = static_cast<T>(static_cast<uint8_t>(*in++));
+      for (int64_t c : words) {
+        std::memcpy(&row[c], in, sizeof(T));
+        in += sizeof(T);
+      }
+    }
+    for (int64_t t = n; t < r.steps; ++t)  // the padding, as commit() left it
+      std::fill(r.row(ring.slots[i], t), r.row(ring.slots[i], t) + r.cols, T(0));
+  }
 }
 
 std::string deflate_bytes(const std::string& in) {
@@ -82,19 +160,18 @@ std::string encode_buffer(const EpisodeBatch& data, const BufferRing& ring) {
   std::string body;
   for (const auto& f : EpisodeBatch::fields()) {
     const torch::Tensor& x = data.*f.member;
-    const torch::Tensor rows =
-        as_rows(x).index_select(0, filled_rows(ring, x.size(1), f.per_observation));
-    const torch::Tensor small = byte_columns(rows);
-    const torch::Tensor small_idx = small.nonzero().flatten();
-    const torch::Tensor wide_idx = (~small).nonzero().flatten();
-    body += tensor_bytes(small.to(torch::kUInt8));
-    body += tensor_bytes(rows.index_select(1, small_idx).to(torch::kUInt8));
-    body += tensor_bytes(rows.index_select(1, wide_idx));
+    TORCH_CHECK(x.is_contiguous() && x.device().is_cpu(), "buffer tensor ", f.name,
+                " must be contiguous on the CPU");
+    int64_t byte_columns = 0;
+    if (x.scalar_type() == torch::kFloat32)
+      encode_field<float>(x, ring, f.per_observation, body, byte_columns);
+    else
+      encode_field<int64_t>(x, ring, f.per_observation, body, byte_columns);
     std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
     fields.push_back({{"name", f.name},
                       {"shape", shape},
                       {"dtype", x.scalar_type() == torch::kFloat32 ? "float32" : "int64"},
-                      {"byte_columns", small_idx.numel()}});
+                      {"byte_columns", byte_columns}});
   }
   const nlohmann::json header = {{"fields", fields},          {"next", ring.next},
                                  {"size", ring.size},         {"slots", ring.slots},
@@ -141,7 +218,7 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
   if (crc_of(body) != crc) throw ConfigError(path + ": buffer checkpoint is damaged (CRC-32)");
 
   size_t at = 0;
-  const auto& specs = h.at("fields");
+  const nlohmann::json specs = h.value("fields", nlohmann::json());
   if (!specs.is_array() || specs.size() != EpisodeBatch::fields().size())
     throw ConfigError(path + ": buffer checkpoint holds other fields than this build's");
   size_t k = 0;
@@ -149,27 +226,17 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
     torch::Tensor& x = data.*f.member;
     std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
     const auto& spec = specs[k++];
-    if (spec.value("name", "") != f.name || spec.value("shape", std::vector<int64_t>{}) != shape)
+    if (!spec.is_object() || spec.value("name", "") != f.name ||
+        spec.value("shape", std::vector<int64_t>{}) != shape)
       throw ConfigError(path + ": buffer checkpoint's " + f.name + " has shape " +
-                        spec.value("shape", nlohmann::json::array()).dump() + ", this run's is " +
-                        nlohmann::json(shape).dump() + " (another scenario or buffer_size?)");
-    const torch::Tensor rows_idx = filled_rows(ring, x.size(1), f.per_observation);
-    const int64_t nrows = rows_idx.numel();
-    torch::Tensor view = as_rows(x);
-    const int64_t cols = view.size(1);
-    torch::Tensor small = torch::empty({cols}, torch::kUInt8);
-    bytes_into(body, at, small, path);
-    const torch::Tensor small_idx = small.to(torch::kBool).nonzero().flatten();
-    const torch::Tensor wide_idx = (small == 0).nonzero().flatten();
-    torch::Tensor narrow = torch::empty({nrows, small_idx.numel()}, torch::kUInt8);
-    torch::Tensor wide = torch::empty({nrows, wide_idx.numel()}, x.options());
-    bytes_into(body, at, narrow, path);
-    bytes_into(body, at, wide, path);
-    torch::Tensor rows = torch::empty({nrows, cols}, x.options());
-    rows.index_copy_(1, small_idx, narrow.to(x.scalar_type()));
-    rows.index_copy_(1, wide_idx, wide);
-    for (int64_t slot : ring.slots) x[slot].zero_();  // the padding, as commit() left it
-    view.index_copy_(0, rows_idx, rows);
+                        (spec.is_object() ? spec.value("shape", nlohmann::json::array()).dump()
+                                          : std::string("?")) +
+                        ", this run's is " + nlohmann::json(shape).dump() +
+                        " (another scenario or buffer_size?)");
+    if (x.scalar_type() == torch::kFloat32)
+      decode_field<float>(x, ring, f.per_observation, body, at, path);
+    else
+      decode_field<int64_t>(x, ring, f.per_observation, body, at, path);
   }
   if (at != body.size()) throw ConfigError(path + ": buffer checkpoint has trailing bytes");
   return ring;

@@ -1,8 +1,9 @@
-// The replay buffer's checkpoint file, buffer.bin (DESIGN §5, §8; docs/training.md "Checkpoints"):
-// only the committed episodes, only their real steps, each column stored as one byte when every
-// value in it is an integer in [0, 255] (the local maps, the state's maps, goal counts, actions,
-// flags) and as raw 4- or 8-byte words otherwise, the whole body deflated (zlib). Lossless:
-// decoding gives back every tensor bit for bit, the padding as the zeros it was.
+// The replay buffer's checkpoint file, buffer.bin (DESIGN §5, §8; docs/training.md "Run folders,
+// checkpoints, resume"): only the committed episodes, only their real steps, each column stored
+// as one bit when every value in it is 0 or 1 (the local maps, the state's maps, flags), as one
+// byte when every value is an integer in [0, 255] (goal counts, actions), and as raw 4- or 8-byte
+// words otherwise, the whole body deflated (zlib, level 1). Lossless: decoding gives back every
+// tensor bit for bit, the padding as the zeros it was.
 //
 // Layout: "AREQBUF2\n", a JSON header line (shapes, ring counters, slots and lengths, the body's
 // CRC-32 and sizes), then the deflated body. Host byte order (x86-64 and arm64 little-endian).

@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -205,6 +206,51 @@ TEST(EpisodeBuffer, SaveLoadRoundTrip) {
   }
   EXPECT_EQ(a.reserve(), 3);
   EXPECT_EQ(b.reserve(), 3);
+  fs::remove(path);
+}
+
+// Columns of 0/1 (stored as bits), of small integers (bytes) and of anything else (raw words,
+// -0.0 and NaN-free fractions included) come back bit for bit.
+TEST(EpisodeBuffer, EveryColumnClassRoundTrips) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer a(s, 3);
+  Rng rng(11);
+  for (int e = 0; e < 3; ++e) {
+    const int64_t slot = a.reserve();
+    const int length = 2 + e;
+    for (int t = 0; t <= length; ++t) {
+      std::vector<float> local_map(s.n_agents * s.local_map_size());
+      for (float& v : local_map) v = static_cast<float>(rng.below(2));  // bits
+      std::vector<float> local_goals(s.n_agents * s.local_goals_size());
+      for (float& v : local_goals) v = static_cast<float>(rng.below(200));  // bytes
+      std::vector<int32_t> count(s.n_agents, static_cast<int32_t>(rng.below(3)));
+      std::vector<float> goal_dist(s.n_agents * s.goal_dist_size());
+      for (float& v : goal_dist) v = static_cast<float>(rng.uniform01()) - 0.5f;  // words
+      goal_dist[0] = -0.0f;
+      std::vector<float> state(s.state_size());
+      for (size_t i = 0; i < state.size(); ++i)
+        state[i] = i % 2 ? static_cast<float>(rng.below(2)) : static_cast<float>(rng.below(300));
+      a.write_obs(slot, t,
+                  StepView{local_map.data(), local_goals.data(), count.data(), goal_dist.data(),
+                           state.data()});
+    }
+    for (int t = 0; t < length; ++t) {
+      std::vector<int32_t> actions(s.n_agents, static_cast<int32_t>(rng.below(5)));
+      a.write_step(slot, t, actions.data(), -1.0f + 5.0f * (t == 1), t == length - 1);
+    }
+    a.commit(slot, length);
+  }
+  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_classes.bin";
+  a.save(path.string());
+  EpisodeBuffer b(s, 3);
+  b.load(path.string());
+  const EpisodeBatch ga = a.gather({0, 1, 2}), gb = b.gather({0, 1, 2});
+  for (const auto& f : EpisodeBatch::fields()) {
+    const torch::Tensor x = ga.*f.member, y = gb.*f.member;
+    ASSERT_EQ(x.sizes(), y.sizes()) << f.name;
+    EXPECT_EQ(std::memcmp(x.data_ptr(), y.data_ptr(), x.numel() * x.element_size()), 0)
+        << f.name;  // bitwise: -0.0 stays -0.0
+  }
   fs::remove(path);
 }
 

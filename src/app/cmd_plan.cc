@@ -1,4 +1,4 @@
-// `areq plan` (issue 5): the reference solvers — the centralized planner (`--solver plan`) or the
+// `areq plan`: the reference solvers — the centralized planner (`--solver plan`) or the
 // greedy heuristic (`--solver greedy`) — on the learners' test episodes (plan/test_episodes.h),
 // through the environment's own rules. Prints one JSON line with eval's metric keys plus the
 // solvers' (makespan, tour bound, solve time); --record writes episode records (DESIGN §2).

@@ -1,4 +1,4 @@
-// `areq plot`: learning curves of run folders (issue 4 "Curves"; viz/gnuplot_curves.h).
+// `areq plot`: learning curves of run folders (viz/gnuplot_curves.h).
 #include <iostream>
 #include <memory>
 #include <string>

@@ -1,5 +1,5 @@
-// `areq replay`: recorded episodes as an animated GIF or an offline HTML viewer (issue 4
-// "Replays"; viz/replay_gif.h, viz/replay_html.h).
+// `areq replay`: recorded episodes as an animated GIF or an offline HTML viewer
+// (viz/replay_gif.h, viz/replay_html.h).
 #include <filesystem>
 #include <iostream>
 #include <memory>

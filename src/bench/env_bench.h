@@ -1,4 +1,4 @@
-// `areq bench env` (issue 2 "Speed"): full env steps (dynamics, every observation and the state,
+// `areq bench env`: full env steps (dynamics, every observation and the state,
 // resets included) through an EnvPool, against the naive reference of naive_observation.h run
 // on the same episodes in the same process. One JSON object per line.
 #pragma once

@@ -1,4 +1,4 @@
-// `areq bench learner` (issue "Speed"): milliseconds per gradient update of a config's learner
+// `areq bench learner`: milliseconds per gradient update of a config's learner
 // (median of >= 20 after warm-up) on a batch of real random-policy episodes, beside
 //  - the same update done the naive way (the agent network run one time step at a time over
 //    the whole network, as pymarl does), and

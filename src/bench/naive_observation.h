@@ -1,4 +1,4 @@
-// The naive reference for GAP observations and state (DESIGN §2; issue "bench env"): what the
+// The naive reference for GAP observations and state (DESIGN §2): what the
 // paper describes, done the direct way. s_geodesic runs one A* search per agent-goal pair on
 // every call; local maps are read cell by cell with bounds checks; local goals, the sector
 // distances and the goal channel come from scanning every goal, with sectors from atan2.

@@ -1,5 +1,5 @@
-// The pymarl-style QMIX update, reimplemented as the naive reference for `bench learner`
-// (issue "bench learner"): pymarl's RNNAgent (fc1 -> GRUCell -> fc2) run one time step at a time
+// The pymarl-style QMIX update, reimplemented as the naive reference for `bench learner`:
+// pymarl's RNNAgent (fc1 -> GRUCell -> fc2) run one time step at a time
 // over the whole batch, its four separate state hypernetworks (hyper_w_1, hyper_w_final,
 // hyper_b_1, V), the target network run with autograd on (pymarl detaches the targets
 // afterwards), RMSprop. Same maths as QLearner with agent=rnn, mixer=qmix, N=1; none of its

@@ -1,4 +1,4 @@
-// Goal assignment: exact subset DP and insertion + local search (issue 5; see assignment.h).
+// Goal assignment: exact subset DP and insertion + local search (see assignment.h).
 #include "plan/assignment.h"
 
 #include <algorithm>

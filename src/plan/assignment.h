@@ -1,4 +1,4 @@
-// Goal assignment for the centralized planner (issue 5): split the goals among the agents as
+// Goal assignment for the centralized planner: split the goals among the agents as
 // ordered tours (open paths from each agent's start), minimising the makespan = the longest tour
 // in BFS steps, then the total length. Collisions are ignored here (the space-time planner
 // handles them), so the exact optimum is a lower bound on the makespan of any solver: whoever

@@ -1,4 +1,4 @@
-// BFS distance fields per goal (issue 5).
+// BFS distance fields per goal.
 #include "plan/distance_table.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Shortest-path lengths for the reference solvers (issue 5): one BFS distance field per goal
+// Shortest-path lengths for the reference solvers: one BFS distance field per goal
 // over the static obstacle map (DESIGN §2, the same fields as s_geodesic), so agent->goal and
 // goal->goal lengths are look-ups. Agents are ignored: these are lengths of paths on the map.
 #pragma once

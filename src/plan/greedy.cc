@@ -1,4 +1,4 @@
-// Greedy nearest-goal heuristic (issue 5; see greedy.h).
+// Greedy nearest-goal heuristic (see greedy.h).
 #include "plan/greedy.h"
 
 #include "env/distance_field.h"

@@ -1,4 +1,4 @@
-// The greedy decentralized heuristic (issue 5, `areq plan --solver greedy`): every agent walks
+// The greedy decentralized heuristic (`areq plan --solver greedy`): every agent walks
 // its BFS-shortest path to the nearest uncollected goal, ignoring the other agents; the env's
 // collision rules then decide what happens. It is the floor a learned policy must clearly beat.
 //

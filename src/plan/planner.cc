@@ -1,4 +1,4 @@
-// Centralized planner: assignment, prioritized space-time A*, re-ordering (issue 5).
+// Centralized planner: assignment, prioritized space-time A*, re-ordering.
 #include "plan/planner.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// The centralized reference planner (issue 5): full information, goals assigned as ordered tours
+// The centralized reference planner: full information, goals assigned as ordered tours
 // (assignment.h), then collision-free paths by prioritized space-time A* over a reservation table
 // honouring every collision rule of the environment (space_time_astar.h). Priority orders are
 // re-planned while it helps: the agent that fails, or that collects the last goal, moves to the

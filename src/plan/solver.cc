@@ -1,4 +1,4 @@
-// Reference solvers played through GapEnv (issue 5; see solver.h).
+// Reference solvers played through GapEnv (see solver.h).
 #include "plan/solver.h"
 
 #include <chrono>

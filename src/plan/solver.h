@@ -1,4 +1,4 @@
-// Reference solvers played through the environment (issue 5): the centralized planner or the
+// Reference solvers played through the environment: the centralized planner or the
 // greedy heuristic acts in a GapEnv, so the env's own rules judge every move, and the episodes
 // are the learners' test episodes (test_episodes.h). Metrics are eval's (run/episode_runner.h
 // RoundSummary, `test_` keys) plus the solvers' own: makespan, tour bound, solve time.

@@ -1,4 +1,4 @@
-// Reservation table and space-time A* (issue 5; see space_time_astar.h).
+// Reservation table and space-time A* (see space_time_astar.h).
 #include "plan/space_time_astar.h"
 
 #include <algorithm>

@@ -1,4 +1,4 @@
-// Space-time A* over a reservation table, for prioritized multi-agent path planning (issue 5).
+// Space-time A* over a reservation table, for prioritized multi-agent path planning.
 //
 // The reservation table holds the paths of the agents planned so far. A move of a later agent
 // from cell u to cell v during step t -> t+1 is allowed only when it cannot collide under the

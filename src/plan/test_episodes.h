@@ -1,4 +1,4 @@
-// The test episodes of a run, reproduced without LibTorch (issue 5, DESIGN §2 "test episodes come
+// The test episodes of a run, reproduced without LibTorch (DESIGN §2 "test episodes come
 // from a separate seed stream"): `areq eval` and the trainer's evaluation play episode 0 of each
 // env j of an EnvPool seeded with derive_seed(run_seed, "test", 0) (run/trainer.cc test_seed),
 // i.e. GapEnv::reset(test_episode_seed(run_seed, j)). `areq plan` plays the very same episodes,

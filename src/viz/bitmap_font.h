@@ -1,4 +1,4 @@
-// A tiny 3x5 bitmap font for the GIF replay's status line and agent ids (issue 4 "Replays"):
+// A tiny 3x5 bitmap font for the GIF replay's status line and agent ids:
 // digits, a few capitals (A C E G P R T) and - . / = : and space, drawn at an integer scale.
 #pragma once
 

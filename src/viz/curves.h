@@ -1,4 +1,4 @@
-// Learning-curve aggregation for `areq plot` (issue 4 "Curves"): one metric of several runs,
+// Learning-curve aggregation for `areq plot`: one metric of several runs,
 // grouped by preset, as a mean line and a ±1 std band across the seeds of each preset.
 //
 // Alignment: runs of one preset evaluate at slightly different t_env (an evaluation follows the

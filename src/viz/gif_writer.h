@@ -1,4 +1,4 @@
-// Animated GIF output with giflib (issue 4 "Replays"): palette-indexed frames of one size, one
+// Animated GIF output with giflib: palette-indexed frames of one size, one
 // global colour table, a per-frame delay and the NETSCAPE2.0 loop extension. The file is written
 // to `path + ".tmp"` and renamed onto `path` when complete.
 #pragma once

@@ -1,4 +1,4 @@
-// `areq plot` and the trainer's curves.png (issue 4 "Curves", DESIGN §5): learning curves of
+// `areq plot` and the trainer's curves.png (DESIGN §5): learning curves of
 // test metrics against t_env, one panel per metric, runs grouped by preset with the mean line
 // and a shaded ±1 std band across seeds (viz/curves.h), optional horizontal reference lines
 // (e.g. a planner's success rate), a legend and axis labels. gnuplot draws the figure (PNG via

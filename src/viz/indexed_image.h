@@ -1,6 +1,6 @@
 // A palette-indexed raster image (one byte per pixel) and the drawing primitives the replay
-// frames need: filled rectangles and rectangle outlines, clipped to the image (issue 4
-// "Replays"; GIF frames are indexed images).
+// frames need: filled rectangles and rectangle outlines, clipped to the image (GIF frames are
+// indexed images).
 #pragma once
 
 #include <cstddef>

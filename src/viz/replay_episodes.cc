@@ -1,4 +1,4 @@
-// Loading, checking and expanding episode records for replays (issue 4, DESIGN §2).
+// Loading, checking and expanding episode records for replays (DESIGN §2).
 #include "viz/replay_episodes.h"
 
 #include <cstdlib>

@@ -1,4 +1,4 @@
-// Episodes for the replay tools (issue 4 "Replays", DESIGN §2 episode records): loads a .jsonl
+// Episodes for the replay tools (DESIGN §2 episode records): loads a .jsonl
 // file of episode records (`areq rollout --out`, `areq eval --record`), checks that every record
 // is a playable episode (positions in bounds and free, moves of at most one cell, goal and agent
 // ids in range), and expands a record into its sequence of frames, t = 0 .. T.

@@ -1,4 +1,4 @@
-// `areq replay ... -o OUT.gif` (issue 4 "Replays"): one recorded episode as an animated GIF,
+// `areq replay ... -o OUT.gif`: one recorded episode as an animated GIF,
 // one frame per time step (t = 0 .. T) drawn by replay_raster, looping.
 #pragma once
 

@@ -1,4 +1,4 @@
-// `areq replay ... -o OUT.html` (issue 4 "Replays"): a self-contained offline viewer of recorded
+// `areq replay ... -o OUT.html`: a self-contained offline viewer of recorded
 // episodes — one HTML file with inline CSS and JavaScript (viz/viewer.html) and the episode
 // records embedded as JSON. It draws on a canvas: walls, agents in distinct colours with trails,
 // goals until collected, a selectable agent's field of view, step counter, reward and collisions;

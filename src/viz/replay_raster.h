@@ -1,4 +1,4 @@
-// Draws one frame of a recorded episode as a palette-indexed image (issue 4 "Replays"): a status
+// Draws one frame of a recorded episode as a palette-indexed image: a status
 // line (step, reward, collisions, goals found), then the grid with cells as filled squares —
 // walls, free cells, goals until collected, each agent in its own colour with a short trail of
 // its previous cells, a red frame around agents that collided in this step, and optionally one

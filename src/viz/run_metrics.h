@@ -1,4 +1,4 @@
-// A run folder's learning-curve data for `areq plot` (issue 4 "Curves", DESIGN §5): the preset
+// A run folder's learning-curve data for `areq plot` (DESIGN §5): the preset
 // the run belongs to (`name` in its config.yaml, else the folder name before "__seed") and the
 // rows of its metrics.csv (run/metrics_log.h: header first, one row per evaluation, empty cells
 // for values a row does not have).

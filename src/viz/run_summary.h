@@ -1,4 +1,4 @@
-// `areq summary` (issue 4 "figure-3 reproduction", docs/results.md): one row per preset over its
+// `areq summary` (docs/results.md): one row per preset over its
 // runs (seeds) — the final evaluation's test success rate and goals found (mean ± std across
 // runs), the env steps at which each run first reached a success threshold (0.9 by default), and
 // the wall time, and the success rate of final_eval.json (many test episodes) where runs have it —

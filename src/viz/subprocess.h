@@ -1,5 +1,5 @@
-// Runs an external program and collects what it prints (issue 4 "Curves": gnuplot is driven as
-// a subprocess). Uses posix_spawnp, which is safe in a multi-threaded process (the trainer).
+// Runs an external program and collects what it prints (gnuplot is driven as a subprocess for
+// the curves). Uses posix_spawnp, which is safe in a multi-threaded process (the trainer).
 #pragma once
 
 #include <string>

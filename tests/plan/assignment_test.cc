@@ -1,4 +1,4 @@
-// Goal assignment (issue 5, plan/assignment.h): the exact DP against brute force over every
+// Goal assignment (plan/assignment.h): the exact DP against brute force over every
 // assignment and visiting order, the heuristic against the DP, the lower bound, hand examples.
 #include "plan/assignment.h"
 

@@ -1,4 +1,4 @@
-// The greedy heuristic (issue 5, plan/greedy.h) against hand-traced episodes.
+// The greedy heuristic (plan/greedy.h) against hand-traced episodes.
 #include "plan/greedy.h"
 
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The centralized planner (issue 5, plan/planner.h) on hand-built maps with a known optimum, and
+// The centralized planner (plan/planner.h) on hand-built maps with a known optimum, and
 // on generated episodes: every plan, executed by the environment, has zero collisions.
 #include "plan/planner.h"
 

@@ -1,4 +1,4 @@
-// The solvers played through the environment (issue 5, plan/solver.h) and `areq plan` end to
+// The solvers played through the environment (plan/solver.h) and `areq plan` end to
 // end: the test episodes are the learners', every recorded episode replays through a fresh env
 // with the recorded outcome (zero collisions for the planner), the printed metrics carry eval's
 // keys and agree with the records.

@@ -1,4 +1,4 @@
-// Reservation table and space-time A* (issue 5, plan/space_time_astar.h): each collision rule of
+// Reservation table and space-time A* (plan/space_time_astar.h): each collision rule of
 // the environment as a reservation rule, on hand-built maps.
 #include "plan/space_time_astar.h"
 

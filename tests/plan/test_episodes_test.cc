@@ -1,4 +1,4 @@
-// The reference solvers play the learners' test episodes (issue 5, plan/test_episodes.h).
+// The reference solvers play the learners' test episodes (plan/test_episodes.h).
 #include <gtest/gtest.h>
 
 #include "env/env_pool.h"

@@ -1,4 +1,4 @@
-// Learning-curve data (viz/run_metrics.h, viz/curves.h; issue 4 "Curves"): run folders read
+// Learning-curve data (viz/run_metrics.h, viz/curves.h): run folders read
 // with their preset, errors naming file, line and value, and the mean / std across seeds on the
 // common t_env grid against hand-computed values (fixtures in tests/data/runs/).
 #include "viz/curves.h"

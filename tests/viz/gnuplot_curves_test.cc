@@ -1,4 +1,4 @@
-// Learning-curve figures (viz/gnuplot_curves.h; issue 4 "Curves"): references parsed, the data
+// Learning-curve figures (viz/gnuplot_curves.h): references parsed, the data
 // file and gnuplot script written as specified, and real PNG / SVG output from gnuplot, with
 // clear errors when gnuplot is missing or fails and no temporary files left behind.
 #include "viz/gnuplot_curves.h"

@@ -1,4 +1,4 @@
-// Loading and expanding episode records for replays (viz/replay_episodes.h, issue 4 "Replays"):
+// Loading and expanding episode records for replays (viz/replay_episodes.h):
 // frames of a hand-built record, and errors that name the file, the line and the bad value.
 #include "viz/replay_episodes.h"
 

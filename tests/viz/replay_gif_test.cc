@@ -1,4 +1,4 @@
-// The GIF replay (viz/replay_gif.h, replay_raster.h, gif_writer.h; issue 4 "Replays"): the file
+// The GIF replay (viz/replay_gif.h, replay_raster.h, gif_writer.h): the file
 // decodes with giflib's reader to one frame per time step, with the expected colours at known
 // cells of a hand-built episode, the frame delays and the loop extension.
 #include "viz/replay_gif.h"

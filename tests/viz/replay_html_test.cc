@@ -1,4 +1,4 @@
-// The offline HTML viewer page (viz/replay_html.h, issue 4 "Replays"): the compiled-in template
+// The offline HTML viewer page (viz/replay_html.h): the compiled-in template
 // is viz/viewer.html, the episodes are embedded as JSON that parses back to the records, text
 // cannot break out of the <script> element, and the page references nothing outside itself.
 // (tests/viz/viewer_browser_test.py drives the page in a browser.)

@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Browser test of the HTML replay viewer (issue 4 "Replays"; docs/viewer.md).
+"""Browser test of the HTML replay viewer (docs/viewer.md).
 
 Builds episode records by hand, turns them into a viewer with `areq replay`, loads it in
 headless Chromium driven over the DevTools protocol (--remote-debugging-pipe: the browser reads

@@ -57,10 +57,6 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-void write_text_atomically(const fs::path& path, const std::string& text) {
-  areq::write_file_atomically(path.string(), text);
-}
-
 // Claims a new run folder: creates `config.yaml` with O_EXCL, which fails when the file exists
 // (on every filesystem, unlike link(2)), so of two runs started into the same folder at once
 // exactly one gets it and the other stops before writing anything. The claimer then writes the
@@ -77,7 +73,7 @@ void claim_run_folder(const fs::path& run_dir, const std::string& config_yaml) {
     throw std::runtime_error("cannot create '" + path.string() + "': " + std::strerror(err));
   }
   ::close(fd);
-  write_text_atomically(path, config_yaml);
+  write_file_atomically(path.string(), config_yaml);
 }
 
 // A stale temporary checkpoint folder (checkpoints/N.tmp) of a run killed while writing it.
@@ -225,7 +221,7 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
   complete_ = state_.t_env >= config_.t_max && done_t_env(run_dir_) == state_.t_env;
   if (!complete_) fs::remove(done_marker(run_dir_));  // a new budget: DONE again at its end
   // The resumed run's config, whose budget --set t_max=N may have changed.
-  write_text_atomically(fs::path(run_dir_) / "config.yaml", run_config_to_yaml(config_));
+  write_file_atomically((fs::path(run_dir_) / "config.yaml").string(), run_config_to_yaml(config_));
 }
 
 std::string Trainer::resume_hint() const {
@@ -492,7 +488,7 @@ RoundSummary Trainer::run() {
     nlohmann::json j = test_metrics_json(final_test);
     j["checkpoint"] = std::to_string(st.t_env);
     j["t_env"] = st.t_env;
-    write_text_atomically(fs::path(run_dir_) / "final_eval.json", j.dump(2) + "\n");
+    write_file_atomically((fs::path(run_dir_) / "final_eval.json").string(), j.dump(2) + "\n");
     if (options_.progress) {
       std::fprintf(stderr,
                    "final evaluation: test success %.3f, goals found %.2f on %d test episodes "
@@ -501,7 +497,7 @@ RoundSummary Trainer::run() {
                    seconds_since(t0));
     }
   }
-  write_text_atomically(
+  write_file_atomically(
       done_marker(run_dir_),
       nlohmann::json({{"t_env", st.t_env}, {"wall_time_s", wall_before_ + seconds_since(start)}})
               .dump() +

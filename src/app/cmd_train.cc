@@ -56,7 +56,7 @@ struct TrainOptions {
 int train_and_report(Trainer& trainer) {
   if (trainer.complete()) {
     std::cerr << "areq train: " << trainer.run_dir() << " is complete (t_env " << trainer.t_env()
-              << " = t_max, DONE); nothing to do (--set t_max=N trains it on)\n";
+              << " >= t_max, DONE); nothing to do (--set t_max=N trains it on)\n";
     return 0;
   }
   const RoundSummary s = trainer.run();
@@ -76,6 +76,10 @@ int run_train(const TrainOptions& opt) {
           "--resume continues a run with its saved config.yaml; drop --scenario, --seed and "
           "--out (--set may change only t_max, to extend the run, the device and the thread "
           "settings)");
+    if (!fs::exists(fs::path(opt.resume) / "config.yaml"))
+      throw ConfigError("--resume " + opt.resume +
+                        ": no config.yaml in it (not a run folder, or a run stopped before it "
+                        "wrote one: start it again with its train --config ... --out command)");
     RunConfig config = load_run_folder_config(opt.resume);
     std::vector<std::string> overrides = opt.overrides;
     if (!opt.device.empty()) overrides.push_back("device=" + opt.device);

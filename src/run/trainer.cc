@@ -1,9 +1,6 @@
 // Training loop, evaluation, checkpoints and resume (paper §6; DESIGN §4-5).
 #include "run/trainer.h"
 
-#include <fcntl.h>
-#include <unistd.h>
-
 #include <algorithm>
 #include <cerrno>
 #include <chrono>
@@ -57,22 +54,16 @@ std::string format_duration(double seconds) {
   return buf;
 }
 
-// Claims a new run folder: creates `config.yaml` with O_EXCL, which fails when the file exists
-// (on every filesystem, unlike link(2)), so of two runs started into the same folder at once
-// exactly one gets it and the other stops before writing anything. The claimer then writes the
-// text over its empty file, atomically.
+// Claims a new run folder whose lock (run/run_lock.h) the caller holds: a folder that holds a
+// config.yaml is refused; else config.yaml is written atomically. Under the lock no other run can
+// claim the folder at the same moment, and a kill leaves either no config.yaml (the same command
+// starts the run again) or a complete one (--resume starts it from t_env 0), never a partial one.
 void claim_run_folder(const fs::path& run_dir, const std::string& config_yaml) {
   const fs::path path = run_dir / "config.yaml";
-  const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL, 0644);
-  if (fd < 0) {
-    const int err = errno;
-    if (err == EEXIST)
-      throw ConfigError("run folder " + run_dir.string() +
-                        " already holds a run (config.yaml); use --resume " + run_dir.string() +
-                        " to continue it, or another folder");
-    throw std::runtime_error("cannot create '" + path.string() + "': " + std::strerror(err));
-  }
-  ::close(fd);
+  if (fs::exists(path))
+    throw ConfigError("run folder " + run_dir.string() +
+                      " already holds a run (config.yaml); use --resume " + run_dir.string() +
+                      " to continue it, or another folder");
   write_file_atomically(path.string(), config_yaml);
 }
 
@@ -194,12 +185,11 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
     probe.reset(train_seed(config_));
   }
   fs::create_directories(run_dir_);  // run_device (device_ above) has checked CUDA by now
+  lock_ = std::make_unique<RunLock>(run_dir_);
   if (!resume) {
     claim_run_folder(run_dir_, run_config_to_yaml(config_));
-    lock_ = std::make_unique<RunLock>(run_dir_);
     return;
   }
-  lock_ = std::make_unique<RunLock>(run_dir_);
   remove_temporary_checkpoints(run_dir_);
   const std::string ckpt = latest_checkpoint(run_dir_);
   if (ckpt.empty()) {
@@ -213,7 +203,12 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
   } else {
     load_checkpoint(ckpt);
   }
-  if (config_.t_max < state_.t_env)
+  // A run's last round overshoots its t_max, so a finished run's checkpoint lies past it: that is
+  // the run having reached its budget (complete, or its final phase to do). Only a t_max lowered
+  // below both the checkpoint and the folder's own t_max is an error.
+  const int64_t folder_t_max =
+      load_resolved_config((fs::path(run_dir_) / "config.yaml").string()).t_max;
+  if (config_.t_max < state_.t_env && config_.t_max < folder_t_max)
     throw ConfigError("--resume " + run_dir_ + ": t_max = " + std::to_string(config_.t_max) +
                       " is below the checkpoint's t_env " + std::to_string(state_.t_env) +
                       " (--set t_max=N with N >= " + std::to_string(state_.t_env) +

@@ -58,7 +58,7 @@ std::string done_marker(const std::string& run_dir);
 class Trainer {
  public:
   // A new run in `run_dir` (created; config.yaml written; a ConfigError if the folder already
-  // holds a run's config.yaml, even one written a moment ago by a run started at the same time),
+  // holds a run's config.yaml, or if another run holds the folder's lock at that moment),
   // or a resumed one when `resume` (its config.yaml rewritten: `config` may carry a new t_max,
   // not below the checkpoint's t_env). Either way the folder's lock (run/run_lock.h) is held
   // until the Trainer is destroyed. Resuming a folder that has a config.yaml but no complete

@@ -72,7 +72,7 @@ rc=0; wait "$pid" || rc=$?
 same_metrics "$out/ref" "$out/run" || fail "the stopped and resumed run differs from the reference"
 [ -e "$out/run/DONE" ] && [ -e "$out/run/final_eval.json" ] || fail "no DONE / final_eval.json"
 cmp -s "$out/ref/final_eval.json" "$out/run/final_eval.json" || fail "final_eval.json differs"
-expect 0 "is complete (t_env [0-9]* = t_max, DONE); nothing to do" "$areq" train --resume "$out/run"
+expect 0 "is complete (t_env [0-9]* >= t_max, DONE); nothing to do" "$areq" train --resume "$out/run"
 
 # A damaged checkpoint file: exit 2, one line naming the file.
 last="$(ls "$out/run/checkpoints" | sort -n | tail -n 1)"  # the one eval loads

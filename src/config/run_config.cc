@@ -173,7 +173,7 @@ void apply_env_map(ScenarioConfig& env, const YAML::Node& map, const std::string
   if (!map || map.IsNull()) return;
   if (!map.IsMap()) throw ConfigError(source + ": env must be a mapping of scenario keys");
   for (const auto& item : map)
-    set_scenario_key(env, item.first.as<std::string>(), item.second, source + " env");
+    set_scenario_key(env, yaml_key(item.first, source), item.second, source + " env");
 }
 
 void read_all_fields(RunConfig& config, const YAML::Node& merged,
@@ -210,7 +210,7 @@ RunConfig load_run_config(const ConfigRequest& request) {
   std::vector<std::string> sources(fields().size(), default_path);
   std::vector<std::pair<YAML::Node, std::string>> env_layers;  // (env map, source)
   for (const auto& item : base) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_key(item.first, default_path);
     if (key == "env") {
       env_layers.emplace_back(item.second, default_path);
       continue;
@@ -229,7 +229,7 @@ RunConfig load_run_config(const ConfigRequest& request) {
     const std::string path = find_config_file(request.preset, "preset");
     const YAML::Node preset = load_yaml_file(path);
     for (const auto& item : preset) {
-      const std::string key = item.first.as<std::string>();
+      const std::string key = yaml_key(item.first, path);
       if (key == "env")
         env_layers.emplace_back(item.second, path);
       else
@@ -268,7 +268,7 @@ RunConfig load_resolved_config(const std::string& path,
   YAML::Node merged;
   RunConfig config;
   for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_key(item.first, path);
     if (key == "env")
       apply_env_map(config.env, item.second, path);
     else if (!find_field(key))

@@ -148,7 +148,7 @@ ScenarioConfig load_scenario_file(const std::string& path) {
   if (root.IsNull()) return config;
   if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of scenario keys");
   for (const auto& item : root) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_key(item.first, path);
     set_scenario_key(config, key, item.second, path);
   }
   if (!config.map_file.empty() && fs::path(config.map_file).is_relative()) {

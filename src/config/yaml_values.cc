@@ -47,8 +47,9 @@ int64_t yaml_int(const YAML::Node& v, const std::string& source, const std::stri
     if (!text.empty() && *end == '\0' && errno == 0) return value;
     // Allow integral floats written in scientific notation, e.g. 1.5e6.
     const double d = std::strtod(text.c_str(), &end);
-    if (!text.empty() && *end == '\0' && d == static_cast<double>(static_cast<int64_t>(d)) &&
-        d >= -9.0e18 && d <= 9.0e18)
+    // The range first: converting a double outside int64's range is undefined behaviour.
+    if (!text.empty() && *end == '\0' && d >= -9.0e18 && d <= 9.0e18 &&
+        d == static_cast<double>(static_cast<int64_t>(d)))
       return static_cast<int64_t>(d);
   }
   bad(source, key, v, "an integer");
@@ -87,6 +88,13 @@ bool yaml_bool(const YAML::Node& v, const std::string& source, const std::string
 std::string yaml_string(const YAML::Node& v, const std::string& source, const std::string& key) {
   if (!v.IsScalar()) bad(source, key, v, "a string");
   return v.Scalar();
+}
+
+std::string yaml_key(const YAML::Node& key, const std::string& source) {
+  if (key.IsScalar()) return key.Scalar();
+  throw ConfigError(source + ":" + std::to_string(key.Mark().line + 1) +
+                    ": a key must be a plain name, not " +
+                    (key.IsNull() ? std::string("an empty key") : yaml_text(key)));
 }
 
 std::vector<std::string> yaml_string_list(const YAML::Node& v, const std::string& source,

@@ -28,6 +28,10 @@ std::string yaml_string(const YAML::Node& value, const std::string& source, cons
 std::vector<std::string> yaml_string_list(const YAML::Node& value, const std::string& source,
                                           const std::string& key);
 
+// A mapping key as a name; a key that is not a plain scalar (`? [a, b]: 1`, `? : 1`) is a
+// ConfigError "<source>:<line>: a key must be a plain name, not <key>".
+std::string yaml_key(const YAML::Node& key, const std::string& source);
+
 // Parses the value part of a `--set key=value` (as YAML, so `[1, 2]` is a list).
 YAML::Node parse_set_value(const std::string& assignment, std::string& key_out);
 

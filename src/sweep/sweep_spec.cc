@@ -29,7 +29,7 @@ std::string assignment(const std::string& key, const YAML::Node& value) {
 void check_keys(const YAML::Node& map, const std::set<std::string>& known,
                 const std::string& where) {
   for (const auto& item : map) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_key(item.first, where);
     if (!known.count(key)) {
       std::vector<std::string> names(known.begin(), known.end());
       throw ConfigError(where + ": unknown key '" + key + "' (known keys: " + join(names) + ")");
@@ -46,7 +46,7 @@ YAML::Node expect_map(const YAML::Node& node, const std::string& where) {
 std::vector<std::string> read_set_map(const YAML::Node& node, const std::string& where) {
   std::vector<std::string> out;
   for (const auto& item : expect_map(node, where))
-    out.push_back(assignment(item.first.as<std::string>(), item.second));
+    out.push_back(assignment(yaml_key(item.first, where), item.second));
   return out;
 }
 
@@ -79,7 +79,7 @@ std::vector<std::pair<std::string, std::vector<std::string>>> read_grid(const YA
                                                                         const std::string& where) {
   std::vector<std::pair<std::string, std::vector<std::string>>> grid;
   for (const auto& item : expect_map(node, where)) {
-    const std::string key = item.first.as<std::string>();
+    const std::string key = yaml_key(item.first, where);
     if (!item.second.IsSequence() || item.second.size() == 0)
       throw ConfigError(where + "." + key + " = " + yaml_text(item.second) +
                         ": expected a non-empty list of values");
@@ -108,8 +108,8 @@ std::vector<SweepFigure> read_figures(const YAML::Node& node, const std::string&
     fig.presets = yaml_string_list(f["presets"], at, "presets");
     if (f["labels"])
       for (const auto& l : expect_map(f["labels"], at + ".labels"))
-        fig.labels.emplace_back(l.first.as<std::string>(),
-                                yaml_string(l.second, at + ".labels", l.first.as<std::string>()));
+        fig.labels.emplace_back(yaml_key(l.first, at + ".labels"),
+                                yaml_string(l.second, at + ".labels", yaml_key(l.first, at)));
     figures.push_back(fig);
   }
   return figures;
@@ -183,7 +183,7 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
   std::vector<std::string> scale_names;
   if (root["scales"])
     for (const auto& s : expect_map(root["scales"], path + ": scales"))
-      scale_names.push_back(s.first.as<std::string>());
+      scale_names.push_back(yaml_key(s.first, path + ": scales"));
   if (chosen.empty() && root["default_scale"])
     chosen = yaml_string(root["default_scale"], path, "default_scale");
   if (chosen.empty() && !scale_names.empty())
@@ -202,7 +202,7 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
     }
     if (s["presets"])
       for (const auto& p : expect_map(s["presets"], at + ".presets")) {
-        const std::string preset = p.first.as<std::string>();
+        const std::string preset = yaml_key(p.first, at + ".presets");
         spec.preset_overrides.emplace_back(preset,
                                            read_set_map(p.second, at + ".presets." + preset));
       }

@@ -270,6 +270,18 @@ TEST(ScenarioConfig, BadYamlFiles) {
   const std::string broken = write_yaml("n_agents: 3\nsize: [1, 2\n", "_broken");
   EXPECT_TRUE(contains(config_error([&] { load_scenario(broken); }), broken + ":"));
   std::remove(broken.c_str());
+  // A key that is not a plain name (found by fuzzing: it escaped as yaml-cpp's bad conversion).
+  const std::string null_key = write_yaml("n_agents: 3\n? :\n", "_null_key");
+  EXPECT_TRUE(contains(config_error([&] { load_scenario(null_key); }),
+                       null_key + ":2: a key must be a plain name, not "));
+  std::remove(null_key.c_str());
+  const std::string list_key = write_yaml("? [a, b]\n: 1\n", "_list_key");
+  EXPECT_TRUE(contains(config_error([&] { load_scenario(list_key); }),
+                       list_key + ":1: a key must be a plain name, not [a, b]"));
+  std::remove(list_key.c_str());
+  // A float far outside int64's range (found by fuzzing: UBSan's out-of-range conversion).
+  EXPECT_TRUE(contains(config_error([] { load_scenario("small", {"n_goals=4.2e104"}); }),
+                       "n_goals = 4.2e104 is invalid: expected an integer"));
   // An empty file gives the defaults, named after the file.
   const std::string empty = write_yaml("", "_empty");
   const ScenarioConfig c = load_scenario(empty);

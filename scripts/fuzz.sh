@@ -4,6 +4,8 @@
 # SECONDS of new inputs (a scratch copy of the corpus grows; the repo's is left as it is). Fails
 # on a crash, a leak, an uncaught exception or a hang (> 10 s on one input); the input that did it
 # is saved as build-fuzz/crash-NAME-*.
+# The mutations follow a fixed seed (AREQ_FUZZ_SEED, default 1), so a run explores the same
+# sequence of inputs on every machine, a faster machine further along it.
 # Usage: scripts/fuzz.sh [SECONDS per target, default 45] [target ...]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,7 +30,8 @@ for name in "${targets[@]}"; do
   rc=0
   build-fuzz/fuzz_"$name" -runs=0 -timeout=10 -artifact_prefix="build-fuzz/crash-$name-" \
     "$corpus" >"$log" 2>&1 || rc=$?
-  [ "$rc" -eq 0 ] && { build-fuzz/fuzz_"$name" -max_total_time="$seconds" -timeout=10 \
+  [ "$rc" -eq 0 ] && { build-fuzz/fuzz_"$name" -seed="${AREQ_FUZZ_SEED:-1}" \
+    -max_total_time="$seconds" -timeout=10 \
     -rss_limit_mb=2048 -max_len=8192 -print_final_stats=1 \
     -artifact_prefix="build-fuzz/crash-$name-" "$scratch" >>"$log" 2>&1 || rc=$?; }
   grep -E "stat::number_of_executed_units|stat::new_units_added" "$log" | tr '\n' ' ' || true

@@ -10,6 +10,7 @@
 
 #include "app/commands.h"
 #include "common/errors.h"
+#include "env/strings.h"
 
 // LibTorch allocates and frees tensors of megabytes in every update. By default glibc serves
 // those with mmap and returns them with munmap, so every update page-faults its memory in again;
@@ -45,9 +46,9 @@ std::string closest_name(const std::string& name,
 }
 
 std::string names_of(const std::map<std::string, areq::Command>& commands) {
-  std::string names;
-  for (const auto& [name, command] : commands) names += (names.empty() ? "" : ", ") + name;
-  return names;
+  std::vector<std::string> names;
+  for (const auto& [name, command] : commands) names.push_back(name);
+  return areq::join(names);
 }
 
 int main(int argc, char** argv) {

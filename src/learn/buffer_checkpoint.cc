@@ -9,7 +9,6 @@
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
-#include "common/errors.h"
 #include "env/scenario.h"  // ConfigError
 
 namespace areq {

@@ -144,10 +144,11 @@ void EpisodeBuffer::save(const std::string& path) const {
   ring.next = next_;
   ring.size = size_;
   const torch::Tensor lengths = data_.filled.sum(1).to(torch::kInt64);
+  const auto length = lengths.accessor<int64_t, 1>();
   for (int64_t s = 0; s < capacity_; ++s) {
     if (!committed_[s]) continue;
     ring.slots.push_back(s);
-    ring.lengths.push_back(lengths[s].item<int64_t>());
+    ring.lengths.push_back(length[s]);
   }
   write_file_synced(path, encode_buffer(data_, ring));
 }

@@ -1,5 +1,6 @@
 // The local and Slurm sweep backends (see backends.h; DESIGN §9).
 #include "sweep/backends.h"
+#include "common/file_io.h"
 
 #include <signal.h>
 #include <spawn.h>
@@ -56,12 +57,6 @@ pid_t spawn_task(const std::vector<std::string>& argv) {
   posix_spawnattr_destroy(&attr);
   if (rc != 0) throw std::runtime_error("cannot run '" + argv[0] + "': " + std::strerror(rc));
   return pid;
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path);
-  out << text;
-  if (!out) throw std::runtime_error("cannot write " + path.string());
 }
 
 }  // namespace
@@ -264,11 +259,12 @@ SlurmJobs submit_slurm(const SlurmOptions& o, const std::string& sweep_dir,
   };
   if (!runs.empty()) {
     const fs::path array = slurm_dir / "sweep.sbatch";
-    write_file(array, slurm_array_script(o, sweep_dir, runs, sweep_binary, areq, workdir));
+    write_file_atomically(array.string(),
+                          slurm_array_script(o, sweep_dir, runs, sweep_binary, areq, workdir));
     jobs.array_job = submit({array.string()});
   }
   const fs::path report = slurm_dir / "report.sbatch";
-  write_file(report, slurm_report_script(o, sweep_dir, sweep_binary, workdir));
+  write_file_atomically(report.string(), slurm_report_script(o, sweep_dir, sweep_binary, workdir));
   if (jobs.array_job.empty())
     jobs.report_job = submit({report.string()});
   else

@@ -21,13 +21,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 std::string first_line(const std::string& text) {
   const size_t nl = text.find('\n');
   return nl == std::string::npos ? text : text.substr(0, nl);
@@ -90,7 +83,7 @@ bool read_running_marker(const std::string& run_dir, RunningMarker& out) {
   const fs::path path = fs::path(run_dir) / kRunningMarker;
   if (!fs::exists(path)) return false;
   try {
-    const nlohmann::json j = nlohmann::json::parse(read_text(path));
+    const nlohmann::json j = nlohmann::json::parse(read_text_or_empty(path));
     out.host = j.at("host").get<std::string>();
     out.pid = j.at("pid").get<int64_t>();
     out.slurm_job = j.value("slurm_job", "");
@@ -127,7 +120,7 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
   }
   if (fs::exists(dir / kFailedMarker)) {
     status.phase = RunPhase::kFailed;
-    const std::string text = read_text(dir / kFailedMarker);
+    const std::string text = read_text_or_empty((dir / kFailedMarker).string());
     status.detail = first_line(text);
     const size_t log = text.find("\nlog: ");
     if (log != std::string::npos) status.log = first_line(text.substr(log + 6));
@@ -145,6 +138,13 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
   }
   status.phase = RunPhase::kWaiting;
   return status;
+}
+
+std::string read_text_or_empty(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
 }
 
 }  // namespace areq

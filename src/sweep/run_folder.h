@@ -63,6 +63,8 @@ bool read_running_marker(const std::string& run_dir, RunningMarker& out);
 
 // The last non-empty line of `text` with trailing whitespace removed ("" when none).
 std::string last_line(const std::string& text);
+// The whole file, or "" when it cannot be opened (a marker or log that is not there yet).
+std::string read_text_or_empty(const std::string& path);
 
 // This machine's short host name (as `hostname -s`).
 std::string short_hostname();

@@ -1,5 +1,6 @@
 // Figures and summary.md of a sweep's finished runs (see sweep_report.h).
 #include "sweep/sweep_report.h"
+#include "common/file_io.h"
 
 #include <filesystem>
 #include <fstream>
@@ -77,12 +78,7 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
   for (const std::string& d : all) runs.push_back(read_run(d));
   const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
   const fs::path path = fs::path(sweep_dir) / "summary.md";
-  {
-    std::ofstream o(path.string() + ".tmp");
-    o << table;
-    if (!o) throw std::runtime_error("cannot write " + path.string() + ".tmp");
-  }
-  fs::rename(path.string() + ".tmp", path);
+  write_file_atomically(path.string(), table);
   out << "summary: " << path.string() << "\n" << table << std::flush;
   return 0;
 }

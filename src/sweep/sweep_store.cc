@@ -1,5 +1,6 @@
 // SWEEP/sweep.json (see sweep_store.h; DESIGN §9).
 #include "sweep/sweep_store.h"
+#include "common/file_io.h"
 
 #include <filesystem>
 #include <fstream>
@@ -98,15 +99,7 @@ SweepFile read_sweep_json(const std::string& sweep_dir) {
 }
 
 void write_sweep_json(const std::string& sweep_dir, const SweepFile& sweep) {
-  const std::string path = sweep_json_path(sweep_dir);
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << sweep_json_text(sweep);
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp);
-  }
-  fs::rename(tmp, path);
+  write_file_atomically(sweep_json_path(sweep_dir), sweep_json_text(sweep));
 }
 
 SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {

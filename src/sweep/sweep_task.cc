@@ -1,5 +1,6 @@
 // One sweep task: start / resume / skip, run train, forward signals, record (see sweep_task.h).
 #include "sweep/sweep_task.h"
+#include "common/file_io.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -62,22 +63,8 @@ bool reaches_train_directly(pid_t sender) {
   return name == "slurmstepd";
 }
 
-std::string read_text(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 void write_text(const fs::path& path, const std::string& text) {
-  const fs::path tmp = path.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << text;
-    out.flush();
-    if (!out) throw std::runtime_error("cannot write " + tmp.string());
-  }
-  fs::rename(tmp, path);
+  write_file_atomically(path.string(), text);
 }
 
 void append_line(const fs::path& path, const std::string& line) {
@@ -226,7 +213,7 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
     return 0;
   }
   if (fs::exists(dir / kFailedMarker)) {
-    std::string why = read_text(dir / kFailedMarker);
+    std::string why = read_text_or_empty((dir / kFailedMarker).string());
     why = why.substr(0, why.find('\n'));
     out << "failed already: " << dir.string() << " (" << why << "; " << kFailedMarker
         << " holds the log path; remove it or use --retry-failed to run it again)" << std::endl;
@@ -281,7 +268,7 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
   Attempt attempt;
   attempt.action = resume ? "resume" : "start";
   attempt.exit_code = code;
-  attempt.last_line = last_line(read_text(log).substr(log_start));
+  attempt.last_line = last_line(read_text_or_empty(log).substr(log_start));
   if (attempt.last_line.empty()) attempt.last_line = "(no output)";
   attempt.seconds = seconds;
   attempt.host = opt.host;

@@ -136,6 +136,7 @@ if(NOT AREQ_ENV_ONLY)
     src/learn/buffer_checkpoint.cc
     src/learn/obs_tensors.cc
     src/learn/q_learner.cc
+    src/learn/step_cells.cc
     src/learn/td_targets.cc)
   find_package(ZLIB REQUIRED)  # buffer.bin's deflated body (learn/buffer_checkpoint.h)
   target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE ZLIB::ZLIB

@@ -33,6 +33,7 @@ grad_norm_clip: 10.0
 target_update_interval: 200   # hard target update every this many gradient updates
 double_q: false               # pymarl's double Q (off: the paper's eq. 5-6)
 td_lambda: 0.0                # TD(lambda) targets, pymarl2's td_lambda (0: the paper's one-step eq. 5)
+pack_episodes: true           # compute only the steps of episodes still running (same update; DESIGN §6)
 nan_policy: stop              # non-finite loss/grad norm: stop (exit 3, no parameter touched) | skip_update
 
 # Replay and schedule

@@ -49,6 +49,10 @@ Command add_bench_command(CLI::App& app) {
   learner->add_flag("!--no-naive", lopt->naive, "Skip the per-step-loop update");
   learner->add_flag("!--no-pymarl", lopt->pymarl, "Skip the pymarl-style QMIX update");
   learner->add_option("--profile", lopt->profile, "Write a Chrome trace of one update here");
+  learner
+      ->add_option("--buffer", lopt->buffer,
+                   "Sample the batch from this buffer.bin (a checkpoint's replay buffer)")
+      ->check(CLI::ExistingFile);
   auto copt = std::make_shared<CheckpointBenchOptions>();
   CLI::App* ckpt = bench->add_subcommand(
       "checkpoint", "Checkpoint sizes and save/load times (networks; buffer.bin of N episodes)");

@@ -95,14 +95,30 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     const EnvSpec spec = make_spec(config.env);
     torch::manual_seed(config.seed);
 
-    // A batch of real episodes: the untrained learner acting at epsilon 1 (random actions).
+    // A batch of real episodes: the untrained learner acting at epsilon 1 (random actions), or
+    // a sample of a training run's replay buffer.
     QLearner learner(config, spec, torch::Device(torch::kCPU), config.seed);
-    EpisodeBuffer buffer(spec, config.batch_size);
-    EpisodeRunner runner(config.env, config.batch_size, config.env_threads, train_seed(config));
     Rng rng(config.seed);
-    runner.run_round(learner, 1.0, rng, &buffer, nullptr);
-    const EpisodeBatch batch = buffer.sample(config.batch_size, rng);
+    EpisodeBatch batch;
+    if (opt.buffer.empty()) {
+      EpisodeBuffer buffer(spec, config.batch_size);
+      EpisodeRunner runner(config.env, config.batch_size, config.env_threads, train_seed(config));
+      runner.run_round(learner, 1.0, rng, &buffer, nullptr);
+      batch = buffer.sample(config.batch_size, rng);
+    } else {
+      EpisodeBuffer buffer(spec, config.buffer_size);
+      buffer.load(opt.buffer);
+      batch = buffer.sample(config.batch_size, rng);
+    }
     const int64_t B = batch.batch_size(), T = batch.steps();
+    const std::vector<int64_t> lengths = episode_lengths(batch.filled);
+    int64_t filled_steps = 0;
+    for (int64_t l : lengths) filled_steps += l;
+    // With packing on and padding in the batch, the same update on the padded rectangle too.
+    const bool padded_variant = config.pack_episodes && filled_steps < B * T;
+    RunConfig padded_config = config;
+    padded_config.pack_episodes = false;
+    QLearner padded(padded_config, spec, torch::Device(torch::kCPU), config.seed);
 
     const double gemm = sgemm_gflops();
     const double gflop = update_gflop(config, spec, B, T);
@@ -111,6 +127,7 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     std::unique_ptr<PymarlQmix> pymarl;
     if (opt.pymarl) pymarl = std::make_unique<PymarlQmix>(config, spec);
     std::vector<std::function<void()>> variants = {[&] { learner.train(batch); }};
+    if (padded_variant) variants.push_back([&] { padded.train(batch); });
     if (opt.naive) variants.push_back([&] { naive.train(batch); });
     if (opt.pymarl) variants.push_back([&] { pymarl->train(batch); });
     const std::vector<UpdateTimes> times = interleaved_medians(opt.warmup, opt.iters, variants);
@@ -127,6 +144,8 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"ensemble", config.ensemble_size},
         {"batch_size", B},
         {"T", T},
+        {"filled_fraction", static_cast<double>(filled_steps) / static_cast<double>(B * T)},
+        {"pack_episodes", config.pack_episodes},
         {"n_agents", spec.n_agents},
         {"obs_dim", spec.local_map_size() + spec.local_goals_size() + spec.goal_dist_size() +
                         obs_features(config, spec).extra_dim()},
@@ -142,6 +161,12 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"achieved_gflops", gflop / (ms * 1e-3)},
         {"efficiency", gflop / (ms * 1e-3) / gemm}};
     size_t next = 1;
+    if (padded_variant) {
+      const UpdateTimes padded_t = times[next++];
+      line["padded_ms_per_update"] = padded_t.wall_ms;
+      line["padded_cpu_ms_per_update"] = padded_t.cpu_ms;
+      line["speedup_vs_padded"] = padded_t.wall_ms / ms;
+    }
     if (opt.naive) {
       const UpdateTimes naive_t = times[next++];
       line["naive_ms_per_update"] = naive_t.wall_ms;

@@ -26,6 +26,9 @@ struct LearnerBenchOptions {
   bool naive = true;
   bool pymarl = true;
   std::string profile;  // when set: a Chrome trace of one update of the last config
+  // When set: sample the batch from this replay buffer (a checkpoint's buffer.bin, the same
+  // scenario), i.e. episodes of a policy in training, instead of random-action episodes.
+  std::string buffer;
 };
 
 int run_learner_bench(const LearnerBenchOptions& options, std::ostream& out);

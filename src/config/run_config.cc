@@ -98,6 +98,7 @@ const std::vector<Field>& fields() {
       field("target_update_interval", &RunConfig::target_update_interval),
       field("double_q", &RunConfig::double_q),
       field("td_lambda", &RunConfig::td_lambda),
+      field("pack_episodes", &RunConfig::pack_episodes),
       field("nan_policy", &RunConfig::nan_policy),
       field("buffer_size", &RunConfig::buffer_size),
       field("batch_size", &RunConfig::batch_size),
@@ -308,17 +309,18 @@ void apply_resume_overrides(const std::vector<std::string>& overrides, RunConfig
   // A new budget, the settings that change how fast the run goes, not what it learns, how many
   // checkpoints it keeps, and what a non-finite loss does (nothing, unless the run diverges).
   static const std::set<std::string> allowed = {
-      "t_max",       "device",      "torch_threads",    "blas_threads",
-      "env_threads", "plot_curves", "keep_checkpoints", "nan_policy"};
+      "t_max",       "device",           "torch_threads", "blas_threads", "env_threads",
+      "plot_curves", "keep_checkpoints", "nan_policy",    "pack_episodes"};
   for (const std::string& o : overrides) {
     std::string key;
     const YAML::Node value = parse_set_value(o, key);
     if (!allowed.count(key))
-      throw ConfigError("--set " + o +
-                        ": --resume accepts only --set t_max=N (a new budget for the run it "
-                        "continues), device, the thread settings torch_threads, blas_threads, "
-                        "env_threads, and plot_curves, keep_checkpoints and nan_policy; '" +
-                        key + "' would change that run");
+      throw ConfigError(
+          "--set " + o +
+          ": --resume accepts only --set t_max=N (a new budget for the run it "
+          "continues), device, the thread settings torch_threads, blas_threads, "
+          "env_threads, and plot_curves, keep_checkpoints, nan_policy and pack_episodes; '" +
+          key + "' would change that run");
     find_field(key)->read(config, value, "--set");
     validate_run_config(config, "--set");
   }

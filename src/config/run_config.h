@@ -48,6 +48,9 @@ struct RunConfig {
   int target_update_interval = 0;
   bool double_q = false;
   double td_lambda = 0;
+  // Updates compute only the steps of episodes still running (learn/step_cells.h): the same
+  // update as on the padded rectangle up to float rounding, faster when episodes end early.
+  bool pack_episodes = true;
   // A non-finite loss or gradient norm (DESIGN §8): "stop" ends the run (exit code diverged)
   // before the optimizer step; "skip_update" drops that update and counts it.
   std::string nan_policy;

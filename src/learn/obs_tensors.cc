@@ -49,6 +49,31 @@ ObsBatch obs_from_batch(const EpisodeBatch& b, const ObsFeatures& f) {
   return obs;
 }
 
+ObsBatch obs_from_cells(const EpisodeBatch& b, const ObsFeatures& f, const StepCells& cells) {
+  const torch::Device device = b.actions.device();
+  const torch::Tensor episode = cells.episode_index().to(device);
+  const torch::Tensor step = cells.step_index().to(device);
+  const int64_t rows = cells.count() * b.actions.size(2);
+  auto gather = [&](const torch::Tensor& x) {  // [B, T+1, n, ...] -> [cells * n, ...]
+    std::vector<int64_t> shape = {rows};
+    shape.insert(shape.end(), x.sizes().begin() + 3, x.sizes().end());
+    return x.index({episode, step}).reshape(shape);
+  };
+  ObsBatch obs;
+  obs.local_map = gather(b.local_map);
+  obs.local_goals = gather(b.local_goals);
+  obs.goal_count = gather(b.goal_count);
+  obs.goal_dist = gather(b.goal_dist);
+  if (f.extra_dim() > 0) {
+    // last action at step t: actions[t-1], -1 at t = 0.
+    const torch::Tensor first = step.eq(0).unsqueeze(1);
+    const torch::Tensor last =
+        b.actions.index({episode, (step - 1).clamp_min(0)}).masked_fill(first, -1);  // [cells, n]
+    obs.extra = extra_features(last, f).reshape({rows, -1});
+  }
+  return obs;
+}
+
 ObsBatch obs_from_pool(const PoolBuffers& p, const EnvSpec& s, const torch::Tensor& last_actions,
                        const ObsFeatures& f, const torch::Device& device) {
   const int64_t rows = static_cast<int64_t>(p.local_goals_count.size());

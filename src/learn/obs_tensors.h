@@ -7,6 +7,7 @@
 
 #include "env/env_pool.h"
 #include "learn/episode_buffer.h"
+#include "learn/step_cells.h"
 #include "nn/obs_batch.h"
 
 namespace areq {
@@ -21,6 +22,11 @@ struct ObsFeatures {
 
 // Rows (T+1, B, n) from a batch [B, T+1, ...]. The last action at t is actions[t-1] (zeros at 0).
 ObsBatch obs_from_batch(const EpisodeBatch& batch, const ObsFeatures& features);
+
+// Rows (cell, n) of the given cells (learn/step_cells.h) from a batch [B, T+1, ...], gathered
+// straight from the batch's layout: the same rows as obs_from_batch's (t * B + b) * n + i.
+ObsBatch obs_from_cells(const EpisodeBatch& batch, const ObsFeatures& features,
+                        const StepCells& cells);
 
 // Rows (B, n) from the pool's current buffers; last_actions [B, n] int64 (-1: none).
 ObsBatch obs_from_pool(const PoolBuffers& buffers, const EnvSpec& spec,

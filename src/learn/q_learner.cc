@@ -91,109 +91,165 @@ torch::Tensor QLearner::draw_subsets() {
   return mask;
 }
 
+namespace {
+// subsets [N, n] shaped to broadcast against Q [N, ..., n, A].
+torch::Tensor subset_mask(const torch::Tensor& subsets, const torch::Tensor& q) {
+  std::vector<int64_t> shape(static_cast<size_t>(q.dim()), 1);
+  shape.front() = subsets.size(0);
+  shape[shape.size() - 2] = subsets.size(1);
+  return subsets.to(q.device()).view(shape);
+}
+}  // namespace
+
 torch::Tensor QLearner::ensemble_target_max(const torch::Tensor& target_q,
                                             const torch::Tensor& subsets) {
-  const torch::Tensor keep =
-      subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
+  const torch::Tensor keep = subset_mask(subsets, target_q);
   const torch::Tensor masked =
       target_q.masked_fill(keep.logical_not(), std::numeric_limits<float>::infinity());
-  return std::get<0>(std::get<0>(masked.min(0)).max(-1));  // [T, B, n]
+  return std::get<0>(std::get<0>(masked.min(0)).max(-1));  // [..., n]
 }
 
 torch::Tensor QLearner::ensemble_target_double(const torch::Tensor& target_q,
                                                const torch::Tensor& online_q,
                                                const torch::Tensor& subsets) {
-  const torch::Tensor best = online_q.mean(0).argmax(-1, /*keepdim=*/true);  // [T, B, n, 1]
-  const torch::Tensor chosen =
-      target_q.gather(-1, best.unsqueeze(0).expand({target_q.size(0), -1, -1, -1, -1}));
-  const torch::Tensor keep =
-      subsets.to(target_q.device()).view({subsets.size(0), 1, 1, subsets.size(1), 1});
+  const torch::Tensor best = online_q.mean(0).argmax(-1, /*keepdim=*/true);  // [..., n, 1]
+  std::vector<int64_t> shape(target_q.sizes().begin(), target_q.sizes().end());
+  shape.back() = 1;
+  const torch::Tensor chosen = target_q.gather(-1, best.unsqueeze(0).expand(shape));
+  const torch::Tensor keep = subset_mask(subsets, target_q);
   return std::get<0>(
              chosen.masked_fill(keep.logical_not(), std::numeric_limits<float>::infinity()).min(0))
       .squeeze(-1);
 }
 
-torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t R) {
-  torch::Tensor h = net->initial_hidden(R);
-  if (!per_step_forward_) return net->forward(obs, steps, h);
+torch::Tensor QLearner::agent_q(AgentNet& net, const ObsBatch& obs, const StepCells& cells) {
+  const int64_t n = spec_.n_agents;
+  torch::Tensor h = net->initial_hidden(cells.batch_size * n);
+  if (!per_step_forward_) return net->forward(obs, cells.rows_per_step(n), h);
+  // pymarl's loop (rectangle cells only): one time step at a time over the whole network.
+  const int64_t R = cells.batch_size * n;
   std::vector<torch::Tensor> out;
-  for (int64_t t = 0; t < steps; ++t) {
+  for (int64_t t = 0; t < cells.steps; ++t) {
     out.push_back(net->forward(obs.narrow_rows(t * R, R), 1, h));
   }
   return torch::cat(out, 1);
 }
 
-torch::Tensor QLearner::target_q(const ObsBatch& obs, int64_t steps, int64_t B,
+torch::Tensor QLearner::target_q(const ObsBatch& obs, const StepCells& cells,
                                  const torch::Tensor& subsets) {
-  const int64_t N = subsets.size(0), n = subsets.size(1);
-  if (per_step_forward_ || config_.ensemble_subset >= N)
-    return agent_q(target_agent_, obs, steps, B * n);
+  const int64_t N = subsets.size(0), n = subsets.size(1), B = cells.batch_size;
+  if (per_step_forward_ || config_.ensemble_subset >= N) return agent_q(target_agent_, obs, cells);
   // Member k is read only for the agents whose subset holds it: run it on their rows only
-  // (rows of a step are b * n + i), half the target heads' work for M = N / 2.
+  // (rows of a step are j * n + i for its j-th episode), half the target heads' work for
+  // M = N / 2.
   const auto keep = subsets.accessor<bool, 2>();
   std::vector<torch::Tensor> rows(static_cast<size_t>(N));
   for (int64_t k = 0; k < N; ++k) {
     std::vector<int64_t> mine;
-    for (int64_t b = 0; b < B; ++b)
+    for (int64_t j = 0; j < B; ++j)
       for (int64_t i = 0; i < n; ++i)
-        if (keep[k][i]) mine.push_back(b * n + i);
+        if (keep[k][i]) mine.push_back(j * n + i);
     rows[static_cast<size_t>(k)] = torch::tensor(mine, torch::kLong);
   }
-  return target_agent_->forward_rows(obs, steps, B * n, rows);
+  return target_agent_->forward_rows(obs, cells.rows_per_step(n), rows);
+}
+
+bool QLearner::packs(const std::vector<int64_t>& lengths, int64_t steps) const {
+  if (!config_.pack_episodes || config_.double_q || per_step_forward_) return false;
+  int64_t filled = 0;
+  for (int64_t l : lengths) filled += l;
+  return filled < steps * static_cast<int64_t>(lengths.size());
 }
 
 LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   const EpisodeBatch b = cpu_batch.to(device_);
   const int64_t B = b.batch_size(), T = b.steps(), n = spec_.n_agents, A = spec_.n_actions;
   const int64_t N = config_.ensemble_size;
-  const ObsBatch obs = obs_from_batch(b, features_);
-  const torch::Tensor state = b.state.transpose(0, 1);  // [T+1, B, S]
-  const torch::Tensor selected = select_state(state, spec_, config_.state_parts);
-  const int64_t S = selected.defined() ? selected.size(-1) : 0;
-  // One copy into [(T+1) * B, S] rows (step-major); the online mixer reads rows [0, T*B), the
-  // target mixer rows [B, (T+1)*B), both as views.
-  const torch::Tensor state_rows = S > 0 ? selected.reshape({(T + 1) * B, S}) : torch::Tensor();
-  const torch::Tensor actions = b.actions.transpose(0, 1);  // [T, B, n]
-  const torch::Tensor reward = b.reward.t();                // [T, B]
-  const torch::Tensor terminated = b.terminated.t();
-  const torch::Tensor mask = b.filled.t();
+  const auto on_device = [&](const torch::Tensor& x) { return x.to(device_); };
 
-  // The online Q of the last (next-state) step is needed only to pick double-Q actions.
+  // The cells the update computes (DESIGN §6): every (step, episode) of the [T, B] rectangle,
+  // or, packed, only those of episodes still running. The online network needs steps [0, T)
+  // (or [0, T] to pick double-Q actions), the target network [0, T]: one observation further.
+  const std::vector<int64_t> lengths = episode_lengths(cpu_batch.filled);
+  const bool pack = packs(lengths, T);
   const int64_t online_steps = config_.double_q ? T + 1 : T;
-  const torch::Tensor q =
-      agent_q(agent_, obs.narrow_rows(0, online_steps * B * n), online_steps, B * n)
-          .view({N, online_steps, B, n, A});
-  const torch::Tensor q_now = q.narrow(1, 0, T);
-  const torch::Tensor q_taken =
-      q_now.gather(-1, actions.unsqueeze(0).unsqueeze(-1).expand({N, T, B, n, 1})).squeeze(-1);
+  const StepCells now = pack ? packed_cells(lengths, T, 0) : rectangle_cells(B, online_steps);
+  const StepCells next = pack ? packed_cells(lengths, T + 1, 1) : rectangle_cells(B, T + 1);
+  // Cells [0, P) of `now` are the TD cells (t < T); the target's cells of steps [1, T] are the
+  // same cells one step later, in the same order (an episode of length L has cells t < L in
+  // `now` and t <= L in `next`).
+  const int64_t P = pack ? now.count() : T * B;
 
-  torch::Tensor targets;
+  ObsBatch obs_next, obs_now;
+  torch::Tensor state_now, state_next, actions_now, mask_now;
+  const torch::Tensor selected = select_state(b.state, spec_, config_.state_parts);  // [B, T+1, S]
+  const int64_t S = selected.defined() ? selected.size(-1) : 0;
+  if (pack) {
+    obs_next = obs_from_cells(b, features_, next);
+    obs_now = obs_from_cells(b, features_, now);
+    const torch::Tensor episode = on_device(now.episode_index());
+    if (S > 0) {
+      state_now = selected.index({episode, on_device(now.step_index())});
+      state_next = selected.index({episode, on_device(now.step_index(1))});
+    }
+    actions_now = b.actions.index({episode, on_device(now.step_index())});  // [P, n]
+  } else {
+    obs_next = obs_from_batch(b, features_);
+    obs_now = obs_next.narrow_rows(0, online_steps * B * n);
+    // One copy into [(T+1) * B, S] rows (step-major); the online mixer reads rows [0, T*B), the
+    // target mixer rows [B, (T+1)*B), both as views.
+    if (S > 0) {
+      const torch::Tensor state_rows = selected.transpose(0, 1).reshape({(T + 1) * B, S});
+      state_now = state_rows.narrow(0, 0, T * B);
+      state_next = state_rows.narrow(0, B, T * B);
+    }
+    actions_now = b.actions.transpose(0, 1).reshape({T * B, n});
+    mask_now = b.filled.t().reshape({T * B});
+  }
+
+  const torch::Tensor q = agent_q(agent_, obs_now, now).view({N, -1, n, A});
+  const torch::Tensor q_now = q.narrow(1, 0, P);  // [N, P, n, A]
+  const torch::Tensor q_taken =
+      q_now.gather(-1, actions_now.unsqueeze(0).unsqueeze(-1).expand({N, P, n, 1})).squeeze(-1);
+
+  torch::Tensor targets;  // [P]
   {
     torch::NoGradGuard no_grad;
     const torch::Tensor subsets = draw_subsets();
-    const torch::Tensor qt =
-        target_q(obs, T + 1, B, subsets).view({N, T + 1, B, n, A}).narrow(1, 1, T);
+    // Step 0 has all B episodes; the rest are the TD cells' next steps.
+    const torch::Tensor qt = target_q(obs_next, next, subsets).view({N, -1, n, A}).narrow(1, B, P);
     const torch::Tensor q_next =
-        config_.double_q ? ensemble_target_double(qt, q.detach().narrow(1, 1, T), subsets)
-                         : ensemble_target_max(qt, subsets);  // [T, B, n]
-    MixerInput next;
-    next.q = q_next.reshape({1, T * B, n});
-    if (S > 0) next.state = state_rows.narrow(0, B, T * B);
-    const torch::Tensor next_tot = target_mixer_->forward(next).view({T, B});
-    targets =
-        td_lambda_targets(reward, terminated, mask, next_tot, config_.gamma, config_.td_lambda);
+        config_.double_q ? ensemble_target_double(qt, q.detach().narrow(1, B, P), subsets)
+                         : ensemble_target_max(qt, subsets);  // [P, n]
+    MixerInput in;
+    in.q = q_next.reshape({1, P, n});
+    in.state = state_next;
+    torch::Tensor next_tot = target_mixer_->forward(in).view({P});
+    // TD(lambda) runs backwards along each episode over the [T, B] arrays.
+    const torch::Tensor time_index = pack ? on_device(now.time_major_index()) : torch::Tensor();
+    if (pack)
+      next_tot = torch::zeros({T * B}, next_tot.options()).index_copy_(0, time_index, next_tot);
+    const torch::Tensor all =
+        td_lambda_targets(b.reward.t(), b.terminated.t(), b.filled.t(), next_tot.view({T, B}),
+                          config_.gamma, config_.td_lambda)
+            .reshape({T * B});
+    targets = pack ? all.index_select(0, time_index) : all;
   }
 
-  MixerInput now;
-  now.q = q_taken.reshape({N, T * B, n});
-  if (S > 0) now.state = state_rows.narrow(0, 0, T * B);
+  MixerInput in;
+  in.q = q_taken;  // [N, P, n]
+  in.state = state_now;
   if (config_.mixer == "qplex") {
-    now.q_max = std::get<0>(q_now.detach().max(-1)).reshape({N, T * B, n});
-    now.actions = torch::one_hot(actions, A).to(torch::kFloat32).reshape({T * B, n * A});
+    in.q_max = std::get<0>(q_now.detach().max(-1));
+    in.actions = torch::one_hot(actions_now, A).to(torch::kFloat32).reshape({P, n * A});
   }
-  const torch::Tensor q_tot = mixer_->forward(now).view({N, T, B});
-  const torch::Tensor td = (q_tot - targets.unsqueeze(0)) * mask.unsqueeze(0);
-  const torch::Tensor mask_sum = mask.sum().clamp_min(1.0);
+  const torch::Tensor q_tot = mixer_->forward(in).view({N, P});
+  // Packed cells are all real steps; the rectangle's padding is masked out.
+  torch::Tensor td = q_tot - targets.unsqueeze(0);
+  if (mask_now.defined()) td = td * mask_now.unsqueeze(0);
+  const torch::Tensor mask_sum = mask_now.defined()
+                                     ? mask_now.sum().clamp_min(1.0)
+                                     : torch::full({}, static_cast<double>(P), q_tot.options());
   const torch::Tensor loss = td.pow(2).sum() / mask_sum;  // sum over members of masked means
 
   optimizer_->zero_grad();
@@ -219,11 +275,13 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
   LearnerStats stats;
   torch::NoGradGuard no_grad;
   const double cells = mask_sum.item<double>() * N;
+  const torch::Tensor real = mask_now.defined() ? mask_now : torch::ones_like(targets);
   stats.loss = loss_value;
   stats.td_error_abs = td.abs().sum().item<double>() / cells;
-  stats.q_taken_mean = (q_tot * mask.unsqueeze(0)).sum().item<double>() / cells;
-  stats.target_mean = (targets * mask).sum().item<double>() / mask_sum.item<double>();
+  stats.q_taken_mean = (q_tot * real.unsqueeze(0)).sum().item<double>() / cells;
+  stats.target_mean = (targets * real).sum().item<double>() / mask_sum.item<double>();
   stats.grad_norm = grad_norm;
+  stats.cells = now.count();
   return stats;
 }
 

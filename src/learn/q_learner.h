@@ -9,7 +9,8 @@
 //  - loss = sum_k masked_mean((y - mixer(Q^k_1(a_1), ..., Q^k_n(a_n); s_t))^2)         (eq. 7)
 // With td_lambda > 0 the one-step y_t becomes the TD(lambda) return (learn/td_targets.h).
 // With N = 1 this is exactly QMIX (qmix mixer) or VDN (vdn mixer). Truncated episodes bootstrap
-// (terminated is 0 there); padding steps carry filled = 0 and never enter the loss.
+// (terminated is 0 there); padding steps carry filled = 0 and never enter the loss. With
+// pack_episodes they are not computed at all (learn/step_cells.h).
 #pragma once
 
 #include <memory>
@@ -19,6 +20,7 @@
 #include "env/rng.h"
 #include "learn/episode_buffer.h"
 #include "learn/obs_tensors.h"
+#include "learn/step_cells.h"
 #include "nn/agent_net.h"
 #include "nn/mixers.h"
 
@@ -26,6 +28,7 @@ namespace areq {
 
 struct LearnerStats {
   double loss = 0, td_error_abs = 0, q_taken_mean = 0, target_mean = 0, grad_norm = 0;
+  int64_t cells = 0;     // (step, episode) cells the online network computed (packed or not)
   bool skipped = false;  // nan_policy skip_update dropped this update (the rest is 0)
 };
 
@@ -50,7 +53,7 @@ class QLearner {
 
   // Per-agent member subsets for one update: [N, n] bool, M true per column.
   torch::Tensor draw_subsets();
-  // eq. 6: target_q [N, T, B, n, A], subsets [N, n] -> [T, B, n].
+  // eq. 6: target_q [N, ..., n, A] (e.g. [N, T, B, n, A]), subsets [N, n] -> [..., n].
   static torch::Tensor ensemble_target_max(const torch::Tensor& target_q,
                                            const torch::Tensor& subsets);
   // eq. 6 with double Q: the action maximising the online ensemble mean, then the subset min.
@@ -89,12 +92,13 @@ class QLearner {
   bool per_step_forward_ = false;
   Rng rng_;
 
-  // Q of every member for every row: [N, steps * R, A].
-  torch::Tensor agent_q(AgentNet& net, const ObsBatch& obs, int64_t steps, int64_t rows_per_step);
-  // The target network's Q [N, steps * B * n, A], computed for member k only on the agents whose
+  // Q of every member for every agent row of the cells: [N, cells * n, A].
+  torch::Tensor agent_q(AgentNet& net, const ObsBatch& obs, const StepCells& cells);
+  // The target network's Q [N, cells * n, A], computed for member k only on the agents whose
   // subset (subsets [N, n]) holds it; the entries no subset reads are +inf.
-  torch::Tensor target_q(const ObsBatch& obs, int64_t steps, int64_t B,
-                         const torch::Tensor& subsets);
+  torch::Tensor target_q(const ObsBatch& obs, const StepCells& cells, const torch::Tensor& subsets);
+  // Whether an update on episodes of these lengths (cut to `steps`) runs on packed cells.
+  bool packs(const std::vector<int64_t>& lengths, int64_t steps) const;
 };
 
 }  // namespace areq

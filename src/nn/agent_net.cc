@@ -67,11 +67,18 @@ torch::Tensor AgentNetImpl::forward(const ObsBatch& obs, int64_t steps, torch::T
   return head_->forward(e.shared, e.member, steps, h, e.member_projected);
 }
 
-torch::Tensor AgentNetImpl::forward_rows(const ObsBatch& obs, int64_t steps, int64_t rows_per_step,
+torch::Tensor AgentNetImpl::forward(const ObsBatch& obs, const std::vector<int64_t>& rows_per_step,
+                                    torch::Tensor& h) {
+  const Embedding e = embed(*embedder_, head_, obs);
+  return head_->forward(e.shared, e.member, rows_per_step, h, e.member_projected);
+}
+
+torch::Tensor AgentNetImpl::forward_rows(const ObsBatch& obs,
+                                         const std::vector<int64_t>& rows_per_step,
                                          const std::vector<torch::Tensor>& rows_per_member) {
   torch::NoGradGuard no_grad;
   const Embedding e = embed(*embedder_, head_, obs);
-  return head_->forward_rows(e.shared, e.member, steps, rows_per_step, rows_per_member,
+  return head_->forward_rows(e.shared, e.member, rows_per_step, rows_per_member,
                              e.member_projected);
 }
 

@@ -33,9 +33,14 @@ class AgentNetImpl : public torch::nn::Module {
   // Rows time-major (steps, R); h [N, R, hidden] is advanced to the last step.
   // Returns Q [N, steps * R, n_actions].
   torch::Tensor forward(const ObsBatch& obs, int64_t steps, torch::Tensor& h);
-  // Q of member k only on the rows rows_per_member[k] of each step's R rows, from a zero hidden
-  // state; +inf elsewhere; no gradients (EnsembleHead::forward_rows). [N, steps * R, n_actions].
-  torch::Tensor forward_rows(const ObsBatch& obs, int64_t steps, int64_t rows_per_step,
+  // The same with rows_per_step[t] rows at step t, non-increasing (packed episodes, DESIGN §6):
+  // step t's rows follow the earlier steps' rows, and are the first rows_per_step[t] rows of h.
+  torch::Tensor forward(const ObsBatch& obs, const std::vector<int64_t>& rows_per_step,
+                        torch::Tensor& h);
+  // Q of member k only on the rows rows_per_member[k] of each step's rows (ascending indices;
+  // step t reads those below rows_per_step[t]), from a zero hidden state; +inf elsewhere; no
+  // gradients (EnsembleHead::forward_rows). [N, obs rows, n_actions].
+  torch::Tensor forward_rows(const ObsBatch& obs, const std::vector<int64_t>& rows_per_step,
                              const std::vector<torch::Tensor>& rows_per_member);
   torch::Tensor initial_hidden(int64_t rows_per_step) const {
     return head_->initial_hidden(rows_per_step);

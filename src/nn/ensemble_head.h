@@ -32,6 +32,16 @@ struct EnsembleHeadOptions {
 torch::Tensor gru_sequence(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
                            torch::Tensor& h, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
                            int64_t steps);
+// The same with a different number of rows at each step (packed episodes, DESIGN §6): step t
+// advances the first rows_per_step[t] rows of h (non-increasing over t), and its rows of
+// gates_x and of the result follow the earlier steps' rows, so gates_x and the result have
+// sum(rows_per_step) rows. A row that a step leaves out keeps its state: h ends as each row's
+// state after its own last step.
+torch::Tensor gru_sequence(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
+                           torch::Tensor& h, const torch::Tensor& w_hh, const torch::Tensor& b_hh,
+                           const std::vector<int64_t>& rows_per_step);
+// steps copies of rows: the layout of `steps` steps of `rows` rows each.
+std::vector<int64_t> uniform_steps(int64_t steps, int64_t rows);
 // The same recurrence written with plain autograd ops (reference for tests and benchmarks).
 torch::Tensor gru_sequence_autograd(const torch::Tensor& gates_x, const torch::Tensor& b_ih,
                                     torch::Tensor& h, const torch::Tensor& w_hh,
@@ -48,12 +58,18 @@ class EnsembleHeadImpl : public torch::nn::Module {
   // (the embedder folded member_weight() into its own projection).
   torch::Tensor forward(const torch::Tensor& shared, const torch::Tensor& member, int64_t steps,
                         torch::Tensor& h, bool member_projected = false);
+  // The same with rows_per_step[t] rows at step t (gru_sequence's packed layout): h [N, R, hidden]
+  // with R >= rows_per_step[0].
+  torch::Tensor forward(const torch::Tensor& shared, const torch::Tensor& member,
+                        const std::vector<int64_t>& rows_per_step, torch::Tensor& h,
+                        bool member_projected = false);
   // The same Q-values computed only where they are needed: member k on the rows
-  // rows_per_member[k] (int64 indices into one step's R rows) of every step, from a zero hidden
-  // state; every other entry of the result is +inf. No gradients (for the target network, whose
-  // member k is read only for the agents in its subsets, eq. 6).
+  // rows_per_member[k] (int64 indices into a step's rows, ascending) of every step, from a zero
+  // hidden state; every other entry of the result is +inf. No gradients (for the target network,
+  // whose member k is read only for the agents in its subsets, eq. 6). Step t has
+  // rows_per_step[t] rows (the packed layout), and member k reads those of its rows below that.
   torch::Tensor forward_rows(const torch::Tensor& shared, const torch::Tensor& member,
-                             int64_t steps, int64_t rows_per_step,
+                             const std::vector<int64_t>& rows_per_step,
                              const std::vector<torch::Tensor>& rows_per_member,
                              bool member_projected = false);
   // The member part of the input layer, [N, member_dim, hidden] (undefined without one).

@@ -20,6 +20,12 @@ struct ObsBatch {
     auto cut = [&](const torch::Tensor& x) { return x.defined() ? x.narrow(0, start, length) : x; };
     return ObsBatch{cut(local_map), cut(local_goals), cut(goal_count), cut(goal_dist), cut(extra)};
   }
+  // The rows `index` (int64) of every field, in that order (copies).
+  ObsBatch index_rows(const torch::Tensor& index) const {
+    auto pick = [&](const torch::Tensor& x) { return x.defined() ? x.index_select(0, index) : x; };
+    return ObsBatch{pick(local_map), pick(local_goals), pick(goal_count), pick(goal_dist),
+                    pick(extra)};
+  }
 };
 
 }  // namespace areq

@@ -419,34 +419,44 @@ TEST(AgentNet, FoldedMemberInputLayerMatchesThePlainOne) {
 
 // forward_rows computes member k only on its rows of each step: those entries equal the full
 // forward's (from the same zero hidden state), every other entry is +inf, for every kind; an
-// empty row set leaves its member all +inf.
+// empty row set leaves its member all +inf. The same in the packed layout (fewer rows at later
+// steps), where member k's rows at step t are those below that step's row count.
 TEST(AgentNet, ForwardRowsMatchesTheFullForwardOnTheChosenRows) {
   torch::manual_seed(12);
-  const int64_t N = 3, steps = 4, R = 6;
+  const int64_t N = 3, R = 6;
   const std::vector<std::vector<int64_t>> chosen = {{0, 2, 3}, {}, {1, 2, 4, 5}};
-  for (const std::string& kind : agent_kinds()) {
-    AgentNet net(net_options(kind, N));
-    const ObsBatch obs = random_obs(steps * R, 3);
-    torch::Tensor h = net->initial_hidden(R);
-    const torch::Tensor full = net->forward(obs, steps, h).detach();
-    std::vector<torch::Tensor> rows;
-    for (const auto& c : chosen) rows.push_back(torch::tensor(c, torch::kLong));
-    const torch::Tensor part = net->forward_rows(obs, steps, R, rows);
-    ASSERT_EQ(part.sizes(), full.sizes()) << kind;
-    EXPECT_FALSE(part.requires_grad()) << kind;
-    for (int64_t k = 0; k < N; ++k)
-      for (int64_t t = 0; t < steps; ++t)
-        for (int64_t r = 0; r < R; ++r) {
-          const auto& c = chosen[static_cast<size_t>(k)];
-          const torch::Tensor got = part[k][t * R + r];
-          if (std::find(c.begin(), c.end(), r) != c.end()) {
-            EXPECT_TRUE(torch::allclose(got, full[k][t * R + r], 1e-5, 1e-6))
-                << kind << " member " << k << " step " << t << " row " << r;
-          } else {
-            EXPECT_TRUE(torch::isinf(got).all().item<bool>())
-                << kind << " member " << k << " step " << t << " row " << r;
+  for (const std::vector<int64_t>& layout :
+       {uniform_steps(4, R), std::vector<int64_t>{6, 5, 3, 2}}) {
+    std::vector<int64_t> offset;
+    int64_t total = 0;
+    for (int64_t r : layout) {
+      offset.push_back(total);
+      total += r;
+    }
+    for (const std::string& kind : agent_kinds()) {
+      AgentNet net(net_options(kind, N));
+      const ObsBatch obs = random_obs(total, 3);
+      torch::Tensor h = net->initial_hidden(R);
+      const torch::Tensor full = net->forward(obs, layout, h).detach();
+      std::vector<torch::Tensor> rows;
+      for (const auto& c : chosen) rows.push_back(torch::tensor(c, torch::kLong));
+      const torch::Tensor part = net->forward_rows(obs, layout, rows);
+      ASSERT_EQ(part.sizes(), full.sizes()) << kind;
+      EXPECT_FALSE(part.requires_grad()) << kind;
+      for (int64_t k = 0; k < N; ++k)
+        for (size_t t = 0; t < layout.size(); ++t)
+          for (int64_t r = 0; r < layout[t]; ++r) {
+            const auto& c = chosen[static_cast<size_t>(k)];
+            const torch::Tensor got = part[k][offset[t] + r];
+            const std::string where = kind + " member " + std::to_string(k) + " step " +
+                                      std::to_string(t) + " row " + std::to_string(r);
+            if (std::find(c.begin(), c.end(), r) != c.end()) {
+              EXPECT_TRUE(torch::allclose(got, full[k][offset[t] + r], 1e-5, 1e-6)) << where;
+            } else {
+              EXPECT_TRUE(torch::isinf(got).all().item<bool>()) << where;
+            }
           }
-        }
+    }
   }
 }
 

@@ -476,6 +476,66 @@ TEST(QLearnerLoss, PerStepForwardGivesTheSameUpdate) {
   }
 }
 
+// Packed cells (pack_episodes, learn/step_cells.h) compute only the steps of episodes still
+// running: the same update as the padded rectangle, for every agent and mixer kind, with TD(lambda)
+// and with every member in the target subsets, on episodes of unequal lengths given out of order.
+TEST(QLearnerLoss, PackedEpisodesGiveTheSameUpdateAsThePaddedRectangle) {
+  const std::vector<std::pair<std::string, std::vector<std::string>>> cases = {
+      {"areq", {}},
+      {"areq_tdl", {}},
+      {"qplex", {}},
+      {"qmix_rnn", {}},
+      {"areq_vdn", {}},
+      {"areq_wo_atten", {}},
+      {"areq", {"ensemble_subset=4"}}};
+  for (const auto& [preset, extra] : cases) {
+    std::vector<std::string> packed_set = extra, padded_set = extra;
+    packed_set.push_back("pack_episodes=true");
+    padded_set.push_back("pack_episodes=false");
+    const RunConfig packed_config = small_config(preset, packed_set);
+    const RunConfig padded_config = small_config(preset, padded_set);
+    const EnvSpec spec = make_spec(packed_config.env);
+    torch::manual_seed(90);
+    const std::vector<int64_t> lengths = {2, 5, 1, 5, 3};
+    EpisodeBatch batch = random_batch(spec, lengths);
+    batch.terminated[1][4] = 1.0f;
+    batch.terminated[4][2] = 1.0f;
+    set_padding(batch, spec, 2, 1, true);  // wild padding: read by neither
+    auto a = make_learner(packed_config, 9);
+    auto b = make_learner(padded_config, 9);
+    for (int update = 0; update < 2; ++update) {
+      const LearnerStats sa = a->train(batch);
+      const LearnerStats sb = b->train(batch);
+      const std::string what =
+          preset + (extra.empty() ? "" : " " + extra[0]) + ", update " + std::to_string(update);
+      EXPECT_EQ(sa.cells, 2 + 5 + 1 + 5 + 3) << what;
+      EXPECT_EQ(sb.cells, 5 * 5) << what;
+      EXPECT_NEAR(sa.loss, sb.loss, 1e-5 * std::max(1.0, sb.loss)) << what;
+      EXPECT_NEAR(sa.td_error_abs, sb.td_error_abs, 1e-5 * std::max(1.0, sb.td_error_abs)) << what;
+      EXPECT_NEAR(sa.q_taken_mean, sb.q_taken_mean, 1e-5) << what;
+      EXPECT_NEAR(sa.target_mean, sb.target_mean, 1e-5 * std::max(1.0, std::abs(sb.target_mean)))
+          << what;
+      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-4 * std::max(1.0, sb.grad_norm)) << what;
+      const auto pa = all_params(*a), pb = all_params(*b);
+      for (size_t i = 0; i < pa.size(); ++i)
+        EXPECT_TRUE(torch::allclose(pa[i].second, pb[i].second, 1e-5, 1e-6))
+            << what << " " << pa[i].first;
+    }
+  }
+}
+
+// Episodes of one length leave nothing to pack: the rectangle runs, as it does with double Q.
+TEST(QLearnerLoss, FullLengthBatchesAndDoubleQRunOnTheRectangle) {
+  const RunConfig config = small_config("areq");
+  const EnvSpec spec = make_spec(config.env);
+  torch::manual_seed(91);
+  auto learner = make_learner(config, 9);
+  EXPECT_EQ(learner->train(random_batch(spec, {4, 4, 4})).cells, 12);
+  EXPECT_EQ(learner->train(random_batch(spec, {4, 2, 4})).cells, 10);
+  auto double_q = make_learner(small_config("areq", {"double_q=true"}), 9);
+  EXPECT_EQ(double_q->train(random_batch(spec, {4, 2, 4})).cells, 5 * 3);  // T + 1 steps
+}
+
 // ---- target networks ----
 
 TEST(TargetNetworks, ShareNoStorageWithTheOnlineNetworks) {

@@ -148,7 +148,8 @@ if(NOT AREQ_ENV_ONLY)
     src/run/trainer.cc
     src/run/trainer_state.cc
     src/run/run_lock.cc
-    src/run/threads.cc)
+    src/run/threads.cc
+    src/run/cpu_contention.cc)
   # areq_viz: the trainer refreshes curves.png after each evaluation (viz/gnuplot_curves.h).
   target_link_libraries(areq_run PUBLIC areq_learn areq_viz ${CMAKE_DL_LIBS} PRIVATE areq_options)
   add_library(areq_learner_bench STATIC

@@ -59,5 +59,5 @@ results_dir: results
 
 # Threads (DESIGN §6)
 torch_threads: 1          # LibTorch intra-op threads (OpenMP)
-blas_threads: 0           # OpenBLAS threads for the GEMMs (0: OpenBLAS's own default)
+blas_threads: 0           # OpenBLAS threads for the GEMMs (0: automatic, OpenBLAS's own default while no other process loads the cores, else 1; docs/training.md)
 env_threads: 1            # EnvPool worker threads

@@ -21,6 +21,7 @@
 #include "config/yaml_values.h"
 #include "env/gap_env.h"
 #include "plan/test_episodes.h"  // the test seed stream, shared with `areq plan`
+#include "run/cpu_contention.h"
 #include "run/metrics_log.h"
 #include "run/threads.h"
 #include "viz/gnuplot_curves.h"
@@ -302,6 +303,11 @@ void Trainer::load_checkpoint(const std::string& dir) {
 RoundSummary Trainer::run() {
   if (complete_) return RoundSummary{};
   const std::string threads = apply_thread_settings(config_);
+  // blas_threads 0: OpenBLAS's default count while the other processes leave the cores free,
+  // one thread while they do not (run/cpu_contention.h).
+  std::unique_ptr<BlasThreadGovernor> governor;
+  if (config_.blas_threads == 0 && blas_threads() > 1)
+    governor = std::make_unique<BlasThreadGovernor>(blas_threads());
   TrainerState& st = state_;
   const bool resumed = st.t_env > 0 || st.rounds > 0;
   MetricsLog log(run_dir_, MetricsLog::default_columns(), resumed ? st.last_test_t : -1);
@@ -420,6 +426,17 @@ RoundSummary Trainer::run() {
       st.t_env += e.length;
       ++st.episodes;
       st.pending_episodes.push_back(e);
+    }
+    if (governor) {
+      const int want = governor->poll();
+      if (want != blas_threads()) {
+        set_blas_threads(want);
+        if (options_.progress)
+          std::cerr << "areq train: other processes keep " << std::fixed << std::setprecision(2)
+                    << governor->last_others() << std::defaultfloat << " cores busy: OpenBLAS on "
+                    << want << " thread" << (want > 1 ? "s" : "")
+                    << " (blas_threads 0 = automatic)\n";
+      }
     }
     if (buffer_.size() >= config_.batch_size) {
       t0 = Clock::now();

@@ -45,8 +45,11 @@ RunConfig tiny_config(const std::string& preset, const std::vector<std::string>&
   ConfigRequest r;
   r.preset = preset;
   r.scenario = "small";
-  r.overrides = {"batch_size=4",          "buffer_size=16",  "test_nepisode=2",
-                 "final_test_nepisode=0", "torch_threads=1", "env_threads=1"};
+  r.overrides = {"batch_size=4", "buffer_size=16", "test_nepisode=2", "final_test_nepisode=0",
+                 "torch_threads=1", "env_threads=1",
+                 // fixed, so that two runs compared cell for cell never differ in OpenBLAS's
+                 // thread count (blas_threads 0 adapts to the machine's load)
+                 "blas_threads=1"};
   r.overrides.insert(r.overrides.end(), extra.begin(), extra.end());
   return load_run_config(r);
 }

@@ -50,6 +50,7 @@ epsilon_anneal_time: 50000
 test_interval: 10000      # env steps between evaluations
 test_nepisode: 32         # greedy test episodes per evaluation (fixed, unseen seeds)
 final_test_nepisode: 512  # after training: the final policy on this many test episodes -> final_eval.json (0: skip)
+stop_success: 0           # end training at the first evaluation with at least this test success (0: off)
 log_interval: 10000       # env steps between progress lines
 save_interval: 100000     # env steps between checkpoints (0: only the final one)
 save_buffer: false        # include the replay buffer in checkpoints (only the newest checkpoint keeps it)

@@ -111,6 +111,7 @@ const std::vector<Field>& fields() {
       field("test_interval", &RunConfig::test_interval),
       field("test_nepisode", &RunConfig::test_nepisode),
       field("final_test_nepisode", &RunConfig::final_test_nepisode),
+      field("stop_success", &RunConfig::stop_success),
       field("log_interval", &RunConfig::log_interval),
       field("save_interval", &RunConfig::save_interval),
       field("save_buffer", &RunConfig::save_buffer),
@@ -309,18 +310,18 @@ void apply_resume_overrides(const std::vector<std::string>& overrides, RunConfig
   // A new budget, the settings that change how fast the run goes, not what it learns, how many
   // checkpoints it keeps, and what a non-finite loss does (nothing, unless the run diverges).
   static const std::set<std::string> allowed = {
-      "t_max",       "device",           "torch_threads", "blas_threads", "env_threads",
-      "plot_curves", "keep_checkpoints", "nan_policy",    "pack_episodes"};
+      "t_max",       "device",           "torch_threads", "blas_threads",  "env_threads",
+      "plot_curves", "keep_checkpoints", "nan_policy",    "pack_episodes", "stop_success"};
   for (const std::string& o : overrides) {
     std::string key;
     const YAML::Node value = parse_set_value(o, key);
     if (!allowed.count(key))
-      throw ConfigError(
-          "--set " + o +
-          ": --resume accepts only --set t_max=N (a new budget for the run it "
-          "continues), device, the thread settings torch_threads, blas_threads, "
-          "env_threads, and plot_curves, keep_checkpoints, nan_policy and pack_episodes; '" +
-          key + "' would change that run");
+      throw ConfigError("--set " + o +
+                        ": --resume accepts only --set t_max=N (a new budget for the run it "
+                        "continues), device, the thread settings torch_threads, blas_threads, "
+                        "env_threads, and plot_curves, keep_checkpoints, nan_policy, pack_episodes "
+                        "and stop_success; '" +
+                        key + "' would change that run");
     find_field(key)->read(config, value, "--set");
     validate_run_config(config, "--set");
   }
@@ -400,6 +401,8 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
     fail("test_nepisode", std::to_string(c.test_nepisode), "an integer >= 1");
   if (c.final_test_nepisode < 0)
     fail("final_test_nepisode", std::to_string(c.final_test_nepisode), "an integer >= 0");
+  if (!(c.stop_success >= 0 && c.stop_success <= 1))
+    fail("stop_success", std::to_string(c.stop_success), "a number in [0, 1] (0: off)");
   positive("log_interval", static_cast<double>(c.log_interval));
   if (c.save_interval < 0)
     fail("save_interval", std::to_string(c.save_interval), "an integer >= 0");

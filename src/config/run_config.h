@@ -70,6 +70,8 @@ struct RunConfig {
   int test_nepisode = 0;
   // Greedy episodes of the evaluation after training (final_eval.json; 0: none).
   int final_test_nepisode = 0;
+  // End training at the first evaluation whose test success reaches this (0: train to t_max).
+  double stop_success = 0;
   int64_t log_interval = 0;
   int64_t save_interval = 0;
   bool save_buffer = false;

@@ -1,9 +1,9 @@
-// The (step, episode) cells of a replay batch that an update computes (DESIGN §6, "Packed
-// episodes"). A batch of B episodes is cut to its longest, T steps; the others end earlier and
-// the rest of their rows is padding that never enters the loss. Packed cells leave the padding
-// out: listing the episodes longest first, those still running at step t are the first
-// per_step[t] of that order, so every step's rows are a prefix of the step before's and the GRU
-// recurrence needs no padding either (gru_sequence's packed layout).
+// The (step, episode) cells of a replay batch that an update computes (DESIGN §6;
+// docs/benchmarks.md, "Packed episodes"). A batch of B episodes is cut to its longest, T steps;
+// the others end earlier and the rest of their rows is padding that never enters the loss.
+// Packed cells leave the padding out: listing the episodes longest first, those still running at
+// step t are the first per_step[t] of that order, so every step's rows are a prefix of the step
+// before's and the GRU recurrence needs no padding either (gru_sequence's packed layout).
 #pragma once
 
 #include <torch/torch.h>

@@ -79,13 +79,21 @@ void remove_temporary_checkpoints(const fs::path& run_dir) {
 }
 
 // The t_env of a DONE marker, or -1 when it is absent or unreadable.
-int64_t done_t_env(const std::string& run_dir) {
+// What DONE says: the t_env the run ended at (-1: no readable marker) and whether it ended
+// there for stop_success rather than t_max.
+struct DoneMarker {
+  int64_t t_env = -1;
+  bool stop_success = false;
+};
+DoneMarker read_done_marker(const std::string& run_dir) {
+  DoneMarker done;
   std::ifstream in(done_marker(run_dir));
-  if (!in) return -1;
+  if (!in) return done;
   const nlohmann::json j = nlohmann::json::parse(in, nullptr, /*allow_exceptions=*/false);
-  return j.is_object() && j.contains("t_env") && j["t_env"].is_number_integer()
-             ? j["t_env"].get<int64_t>()
-             : -1;
+  if (!j.is_object()) return done;
+  if (j.contains("t_env") && j["t_env"].is_number_integer()) done.t_env = j["t_env"].get<int64_t>();
+  done.stop_success = j.contains("stopped_by") && j["stopped_by"] == "stop_success";
+  return done;
 }
 }  // namespace
 
@@ -214,7 +222,10 @@ Trainer::Trainer(const RunConfig& config, std::string run_dir, bool resume, Trai
                       " is below the checkpoint's t_env " + std::to_string(state_.t_env) +
                       " (--set t_max=N with N >= " + std::to_string(state_.t_env) +
                       " to train it on)");
-  complete_ = state_.t_env >= config_.t_max && done_t_env(run_dir_) == state_.t_env;
+  // Complete: DONE at the checkpoint's t_env, reached for t_max or for a stop_success still set.
+  const DoneMarker done = read_done_marker(run_dir_);
+  complete_ = done.t_env == state_.t_env &&
+              (state_.t_env >= config_.t_max || (done.stop_success && config_.stop_success > 0));
   if (!complete_) fs::remove(done_marker(run_dir_));  // a new budget: DONE again at its end
   // The resumed run's config, whose budget --set t_max=N may have changed.
   write_file_atomically((fs::path(run_dir_) / "config.yaml").string(), run_config_to_yaml(config_));
@@ -323,6 +334,7 @@ RoundSummary Trainer::run() {
   RoundSummary last_test;
   double last_test_success = -1;
   bool plot_curves = config_.plot_curves;
+  bool reached_stop_success = false;
 
   auto evaluate_and_log = [&]() {
     const auto t0 = Clock::now();
@@ -464,8 +476,17 @@ RoundSummary Trainer::run() {
       }
       st.time_update_s += seconds_since(t0);
     }
-    const bool finished = st.t_env >= config_.t_max;
-    if (st.t_env - st.last_test_t >= config_.test_interval || finished) evaluate_and_log();
+    bool finished = st.t_env >= config_.t_max;
+    if (st.t_env - st.last_test_t >= config_.test_interval || finished) {
+      evaluate_and_log();
+      if (config_.stop_success > 0 && last_test_success >= config_.stop_success && !finished) {
+        finished = reached_stop_success = true;
+        if (options_.progress)
+          std::fprintf(stderr,
+                       "areq train: test success %.3f reached stop_success %.3f at t_env %lld\n",
+                       last_test_success, config_.stop_success, static_cast<long long>(st.t_env));
+      }
+    }
     if (st.t_env - st.last_log_t >= config_.log_interval || finished) {
       progress();
       st.last_log_t = st.t_env;
@@ -477,6 +498,7 @@ RoundSummary Trainer::run() {
         finished)
       save_checkpoint(/*scheduled=*/true);
     stop_with_checkpoint();
+    if (finished) break;  // t_max, or stop_success
   }
   if (last_test.episodes == 0)  // resumed after the last checkpoint: its row, measured again
     last_test = evaluate(learner_, config_, config_.test_nepisode, nullptr);
@@ -511,7 +533,9 @@ RoundSummary Trainer::run() {
   }
   write_file_atomically(
       done_marker(run_dir_),
-      nlohmann::json({{"t_env", st.t_env}, {"wall_time_s", wall_before_ + seconds_since(start)}})
+      nlohmann::json({{"t_env", st.t_env},
+                      {"wall_time_s", wall_before_ + seconds_since(start)},
+                      {"stopped_by", reached_stop_success ? "stop_success" : "t_max"}})
               .dump() +
           "\n");
   return last_test;

@@ -640,6 +640,50 @@ TEST(TrainerResume, TheFinalPhaseIsRedoneAndACompleteRunIsLeftAlone) {
   fs::remove_all(fresh);
 }
 
+// stop_success ends training at the first evaluation (after t_env 0) whose test success reaches
+// it: the threshold is read off a run without it, on a map so small that the untrained team
+// finds its one goal in some test episodes. The stopped run is that run's prefix up to that
+// evaluation, ends with its checkpoint, final evaluation and DONE, and is complete on resume.
+TEST(TrainerStopSuccess, TrainingEndsAtTheFirstEvaluationThatReachesIt) {
+  const std::vector<std::string> tiny_map = {"env.n_goals=1",   "env.size=4",
+                                             "t_max=1200",      "test_interval=200",
+                                             "test_nepisode=4", "final_test_nepisode=4"};
+  const fs::path full_dir = test_dir("_full"), stopped_dir = test_dir("_stopped");
+  Trainer(stop_test_config(tiny_map), full_dir.string(), false, TrainerOptions{false}).run();
+  const Csv full = read_csv(full_dir / "metrics.csv");
+  size_t first = 0;  // the first row after t_env 0 with a success
+  for (size_t r = 1; r < full.rows.size() && first == 0; ++r)
+    if (full.value(r, "test_success_rate") > 0) first = r;
+  ASSERT_GT(first, 0u) << "no evaluation after t_env 0 found a success: the test needs one";
+  ASSERT_LT(first + 1, full.rows.size()) << "the stop must come before t_max to be seen";
+  const double threshold = full.value(first, "test_success_rate");
+
+  std::vector<std::string> with_stop = tiny_map;
+  with_stop.push_back("stop_success=" + std::to_string(threshold));
+  const RunConfig config = stop_test_config(with_stop);
+  Trainer(config, stopped_dir.string(), false, TrainerOptions{false}).run();
+  const Csv stopped = read_csv(stopped_dir / "metrics.csv");
+  ASSERT_EQ(stopped.rows.size(), first + 1);
+  for (size_t r = 0; r <= first; ++r)
+    for (size_t c = 0; c < full.header.size(); ++c)
+      if (!timing_column(full.header[c]))
+        EXPECT_EQ(stopped.rows[r][c], full.rows[r][c]) << "row " << r << " " << full.header[c];
+  const int64_t t_stop = static_cast<int64_t>(stopped.value(first, "t_env"));
+  EXPECT_LT(t_stop, 1200);
+  EXPECT_EQ(checkpoint_steps(stopped_dir).back(), t_stop);
+  EXPECT_EQ(read_json(stopped_dir / "DONE").at("t_env").get<int64_t>(), t_stop);
+  EXPECT_EQ(read_json(stopped_dir / "final_eval.json").at("t_env").get<int64_t>(), t_stop);
+  EXPECT_EQ(read_json(stopped_dir / "DONE").at("stopped_by"), "stop_success");
+  EXPECT_EQ(read_json(full_dir / "DONE").at("stopped_by"), "t_max");
+  EXPECT_TRUE(Trainer(config, stopped_dir.string(), true, TrainerOptions{false}).complete());
+  // Without stop_success the resumed run trains on to t_max.
+  RunConfig on = config;
+  apply_resume_overrides({"stop_success=0"}, on);
+  EXPECT_FALSE(Trainer(on, stopped_dir.string(), true, TrainerOptions{false}).complete());
+  fs::remove_all(full_dir);
+  fs::remove_all(stopped_dir);
+}
+
 // keep_checkpoints: K keeps the K newest complete checkpoints; 0 keeps them all.
 TEST(TrainerCheckpoints, KeepCheckpointsKeepsTheNewest) {
   const fs::path all = test_dir("_all"), kept = test_dir("_kept");

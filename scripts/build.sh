@@ -1,9 +1,15 @@
 #!/usr/bin/env bash
 # Configures and builds areq with CMake + Ninja.
 # Usage: scripts/build.sh [BUILD_DIR] [extra cmake -D options...]   (default BUILD_DIR: build)
+# AREQ_TARGETS="areq ..." builds only those targets (the main job builds only the binary).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-build}"
 shift || true
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "$@" >/dev/null
-cmake --build "$dir" -j "$(nproc)"
+if [ -n "${AREQ_TARGETS:-}" ]; then
+  # shellcheck disable=SC2086  # a list of target names
+  cmake --build "$dir" -j "$(nproc)" --target ${AREQ_TARGETS}
+else
+  cmake --build "$dir" -j "$(nproc)"
+fi

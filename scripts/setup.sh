@@ -1,9 +1,16 @@
 #!/usr/bin/env bash
 # Installs every Debian package areq needs to build, test and run, then the project's Python
-# virtual environment .venv (idempotent).
-# Usage: scripts/setup.sh        (run as root, or with sudo available)
+# virtual environment .venv (idempotent). With --main, only what the `areq` binary and the
+# README's main job need (scripts/quickstart.sh): no test, Python, browser, Slurm or fuzzing tools.
+# Usage: scripts/setup.sh [--main]   (run as root, or with sudo available)
 set -euo pipefail
 
+MAIN_PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libtorch-dev libopenblas0-pthread
+  libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
+  gnuplot-nox libgif-dev fonts-dejavu-core zlib1g-dev
+)
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
   libtorch-dev libopenblas0-pthread
@@ -15,6 +22,13 @@ PACKAGES=(
   slurm-wlm munge             # scripts/slurm_local.sh: the single-node Slurm of the tests
   clang libclang-rt-14-dev zlib1g-dev  # scripts/fuzz.sh (libFuzzer); buffer.bin's deflate
 )
+
+main_only=false
+case "${1:-}" in
+  --main) main_only=true; PACKAGES=("${MAIN_PACKAGES[@]}") ;;
+  "") ;;
+  *) echo "setup: unknown option '$1' (expected --main or nothing)" >&2; exit 2 ;;
+esac
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -40,7 +54,7 @@ fi
 # AREQ_VENV=DIR puts it elsewhere; AREQ_VENV=none skips this step.
 root="$(cd "$(dirname "$0")/.." && pwd)"
 venv="${AREQ_VENV:-$root/.venv}"
-if [ "$venv" != none ]; then
+if [ "$venv" != none ] && [ "$main_only" = false ]; then
   if [ ! -x "$venv/bin/python" ]; then
     echo "setup: creating $venv"
     /usr/bin/python3 -m venv --system-site-packages "$venv"

@@ -10,7 +10,8 @@ cd "$(dirname "$0")/.."
 scripts/setup.sh
 
 echo "== build (Release) =="
-scripts/build.sh build -DAREQ_PYTHON=ON  # ON: a missing Python toolchain fails here, not silently
+# ON: a missing Python toolchain fails here, not silently; tests ON after a main-job build (OFF)
+scripts/build.sh build -DAREQ_PYTHON=ON -DAREQ_BUILD_TESTS=ON
 echo "== tests (Release) =="
 (cd build && ctest --output-on-failure -j "$(nproc)")
 

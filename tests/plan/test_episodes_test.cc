@@ -8,8 +8,9 @@ namespace areq {
 namespace {
 
 // The seeds of the first three test episodes of a seed-0 run on `default`, as written by the
-// trainer's evaluation (LibTorch build) into results/quickstart/replays/test_20000.jsonl and into
-// the 500k-step AREQ run's replays: the solvers must play exactly those episodes.
+// trainer's evaluation (LibTorch build) into the replays of a 20,000-step run on `default`
+// (replays/test_20000.jsonl) and of a 500k-step AREQ run: the solvers must play exactly those
+// episodes.
 TEST(TestEpisodes, SeedsMatchTheTrainersRecordedTestEpisodes) {
   EXPECT_EQ(test_episode_seed(0, 0), 16245439745097579964ull);
   EXPECT_EQ(test_episode_seed(0, 1), 14782857884131314100ull);

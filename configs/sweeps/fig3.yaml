@@ -25,7 +25,10 @@ scales:
     presets:
       areq_wo_re_utd1: {t_max: 600000}
   # The paper's budget: 1.5M env steps per run (the UTD-1 ablation 6M, its preset's t_max).
+  # Every checkpoint of a finished run is evaluated on 512 test episodes (RUN/eval_512.csv),
+  # and the panels and summary.md are drawn from those (docs/results.md: 32 are too noisy).
   paper:
+    eval_episodes: 512
     set: {t_max: 1500000, save_interval: 100000}
     presets:
       areq_wo_re_utd1: {t_max: 6000000}

@@ -15,6 +15,8 @@ scales:
   smoke:
     set: {t_max: 800, test_interval: 400, test_nepisode: 4, log_interval: 400,
           save_interval: 400, batch_size: 4, buffer_size: 64}
-  # The paper's budget: 1.5M env steps per run.
+  # The paper's budget: 1.5M env steps per run; every checkpoint then on 512 test episodes
+  # (RUN/eval_512.csv), from which the report draws.
   paper:
+    eval_episodes: 512
     set: {t_max: 1500000, save_interval: 100000}

@@ -153,12 +153,14 @@ SlurmOptions slurm_options(const SweepArgs& a, const SweepSpec& spec) {
   return o;
 }
 
-// The runs that need a task: not DONE, and not FAILED (unless --retry-failed cleared it).
-std::vector<std::string> runs_to_start(const std::string& out, const std::vector<SweepRun>& runs) {
+// The runs that need a task: not complete (DONE, and evaluated when the sweep asks for it), and
+// not FAILED (unless --retry-failed cleared it).
+std::vector<std::string> runs_to_start(const std::string& out, const std::vector<SweepRun>& runs,
+                                       int64_t eval_episodes) {
   std::vector<std::string> names;
   for (const SweepRun& r : runs) {
     const fs::path dir = run_dir_of(out, r.name);
-    if (fs::exists(dir / kDoneMarker)) {
+    if (run_complete(dir.string(), eval_episodes)) {
       std::cout << "done already: " << dir.string() << std::endl;
       continue;
     }
@@ -196,7 +198,7 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
   const std::string areq = a.areq.empty() ? self : absolute(a.areq);
   const std::string workdir = fs::current_path().string();
 
-  SweepFile added{spec.name, spec.scale, runs, spec.figures};
+  SweepFile added{spec.name, spec.scale, runs, spec.figures, spec.eval_episodes};
   SweepFile merged = added;
   if (fs::exists(sweep_json_path(out))) merged = merge_sweep(read_sweep_json(out), added);
 
@@ -229,7 +231,7 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
         std::cout << "retrying: " << dir.string() << std::endl;
       }
     }
-  const std::vector<std::string> names = runs_to_start(out, runs);
+  const std::vector<std::string> names = runs_to_start(out, runs, merged.eval_episodes);
 
   if (a.backend == "slurm") {
     const SlurmOptions o = slurm_options(a, spec);
@@ -250,6 +252,7 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
   lo.runs = names;
   lo.sweep_binary = self;
   lo.areq = areq;
+  lo.eval_episodes = merged.eval_episodes;
   lo.jobs = a.jobs > 0 ? a.jobs : static_cast<int>(std::max(1L, sysconf(_SC_NPROCESSORS_ONLN)));
   int code = run_local(lo, std::cout);
   if (code == kExitStopped) return code;
@@ -264,8 +267,11 @@ int run_status(const SweepArgs& a) {
   const std::string out = a.dir;
   std::vector<std::string> names;
   std::vector<int64_t> t_max;
+  int64_t eval_episodes = 0;
   if (fs::exists(sweep_json_path(out))) {
-    for (const SweepRun& r : read_sweep_json(out).runs) {
+    const SweepFile sweep = read_sweep_json(out);
+    eval_episodes = sweep.eval_episodes;
+    for (const SweepRun& r : sweep.runs) {
       names.push_back(r.name);
       t_max.push_back(r.t_max);
     }
@@ -285,7 +291,7 @@ int run_status(const SweepArgs& a) {
   size_t width = 0;
   for (const std::string& n : names) width = std::max(width, n.size());
   for (size_t i = 0; i < names.size(); ++i) {
-    const RunStatus s = classify_run(run_dir_of(out, names[i]), host, process_alive);
+    const RunStatus s = classify_run(run_dir_of(out, names[i]), host, process_alive, eval_episodes);
     ++counts[static_cast<int>(s.phase)];
     std::ostringstream line;
     line << names[i] << std::string(width + 2 - names[i].size(), ' ') << phase_name(s.phase);
@@ -327,7 +333,9 @@ int run_task_command(const SweepArgs& a) {
   const std::string out = absolute(a.dir);
   TaskOptions t;
   t.sweep_dir = out;
-  t.run = find_run(read_sweep_json(out), a.run);
+  const SweepFile sweep = read_sweep_json(out);
+  t.run = find_run(sweep, a.run);
+  t.eval_episodes = sweep.eval_episodes;
   t.areq = a.areq.empty() ? self_binary() : absolute(a.areq);
   t.host = short_hostname();
   const char* job = std::getenv("SLURM_ARRAY_JOB_ID");

@@ -119,7 +119,7 @@ int run_local(const LocalOptions& opt, std::ostream& out) {
       forget(pid);
       const int code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
       const fs::path dir = run_dir_of(opt.sweep_dir, run);
-      if (fs::exists(dir / kDoneMarker)) continue;
+      if (run_complete(dir.string(), opt.eval_episodes)) continue;
       if (fs::exists(dir / kFailedMarker)) {
         ++failed;
       } else if (code == kExitStopped || g_stop_signal != 0) {

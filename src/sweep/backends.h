@@ -20,6 +20,7 @@ struct LocalOptions {
   std::string sweep_binary;       // runs `sweep task`
   std::string areq;               // runs `train`
   int jobs = 1;
+  int64_t eval_episodes = 0;  // SweepFile::eval_episodes: a run is done once evaluated too
 };
 
 // Returns 0 when every run is done, 75 when a signal stopped the sweep (rerun to resume), 1 when

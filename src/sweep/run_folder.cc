@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "sweep/sweep_spec.h"
 #include "viz/run_metrics.h"
 
 namespace areq {
@@ -67,6 +68,12 @@ bool process_alive(int64_t pid) {
   return kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
+bool run_complete(const std::string& run_dir, int64_t eval_episodes) {
+  const fs::path dir(run_dir);
+  return fs::exists(dir / kDoneMarker) &&
+         (eval_episodes <= 0 || fs::exists(dir / eval_file_name(eval_episodes)));
+}
+
 int64_t newest_checkpoint(const std::string& run_dir) {
   int64_t newest = -1;
   std::error_code ec;
@@ -94,7 +101,7 @@ bool read_running_marker(const std::string& run_dir, RunningMarker& out) {
 }
 
 RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
-                       const std::function<bool(int64_t)>& pid_alive) {
+                       const std::function<bool(int64_t)>& pid_alive, int64_t eval_episodes) {
   RunStatus status;
   const fs::path dir(run_dir);
   status.checkpoint_t_env = newest_checkpoint(run_dir);
@@ -115,8 +122,12 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
     }
   }
   if (fs::exists(dir / kDoneMarker)) {
-    status.phase = RunPhase::kDone;
-    return status;
+    if (run_complete(run_dir, eval_episodes)) {
+      status.phase = RunPhase::kDone;
+      return status;
+    }
+    status.detail = "trained; the " + std::to_string(eval_episodes) +
+                    "-episode evaluation of its checkpoints is pending";
   }
   if (fs::exists(dir / kFailedMarker)) {
     status.phase = RunPhase::kFailed;

@@ -52,8 +52,13 @@ struct RunningMarker {
 // Classifies RUN_DIR. A RUNNING marker counts when its host is `this_host` and `pid_alive(pid)`,
 // or when it names another host (which this machine cannot check); a marker of this host whose
 // process is gone is stale (the run is waiting). A folder that does not exist is waiting.
+// With eval_episodes > 0, a DONE run without its eval_N.csv is waiting ("evaluation pending").
 RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
-                       const std::function<bool(int64_t)>& pid_alive);
+                       const std::function<bool(int64_t)>& pid_alive, int64_t eval_episodes = 0);
+
+// Whether a run needs nothing more: DONE, and with eval_episodes > 0 its eval_N.csv written
+// (sweep_spec.h eval_file_name).
+bool run_complete(const std::string& run_dir, int64_t eval_episodes);
 
 // The newest complete checkpoint's t_env (checkpoints/T/ with trainer_state.json), or -1.
 int64_t newest_checkpoint(const std::string& run_dir);

@@ -43,7 +43,7 @@ std::vector<std::string> finished_runs(const std::string& sweep_dir, const Sweep
   for (const std::string& p : order)
     for (const SweepRun& r : sweep.runs) {
       const std::string dir = run_dir_of(sweep_dir, r.name);
-      if (preset_name(r) == p && fs::exists(fs::path(dir) / kDoneMarker)) dirs.push_back(dir);
+      if (preset_name(r) == p && run_complete(dir, sweep.eval_episodes)) dirs.push_back(dir);
     }
   return dirs;
 }
@@ -66,6 +66,7 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
     curves.out = (fs::path(sweep_dir) / f.file).string();
     curves.title = with_scale(f.title, sweep.scale);
     curves.gnuplot = gnuplot;
+    if (sweep.eval_episodes > 0) curves.metrics_file = eval_file_name(sweep.eval_episodes);
     for (const auto& [preset, text] : f.labels) {
       bool present = false;
       for (const std::string& d : curves.run_dirs) present |= run_preset(d) == preset;
@@ -75,7 +76,9 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
     out << "figure: " << curves.out << std::endl;
   }
   std::vector<RunMetrics> runs;
-  for (const std::string& d : all) runs.push_back(read_run(d));
+  for (const std::string& d : all)
+    runs.push_back(sweep.eval_episodes > 0 ? read_run(d, eval_file_name(sweep.eval_episodes))
+                                           : read_run(d));
   const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
   const fs::path path = fs::path(sweep_dir) / "summary.md";
   write_file_atomically(path.string(), table);

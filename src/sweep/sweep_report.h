@@ -12,8 +12,9 @@
 
 namespace areq {
 
-// The finished (DONE) run folders of the sweep whose preset is one of `presets` (all presets
-// when empty), in the sweep's run order.
+// The finished run folders of the sweep (run_complete: DONE, and evaluated when the sweep has
+// eval_episodes) whose preset is one of `presets` (all presets when empty), in the sweep's run
+// order. With eval_episodes the figures and the summary read each run's eval_N.csv.
 std::vector<std::string> finished_runs(const std::string& sweep_dir, const SweepFile& sweep,
                                        const std::vector<std::string>& presets);
 

@@ -135,6 +135,8 @@ std::string preset_stem(const std::string& preset) {
 
 }  // namespace
 
+std::string eval_file_name(int64_t episodes) { return "eval_" + std::to_string(episodes) + ".csv"; }
+
 std::string find_sweep_file(const std::string& name_or_path) {
   if (is_config_path(name_or_path)) {
     if (!fs::is_regular_file(name_or_path))
@@ -163,10 +165,10 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
     throw ConfigError(path + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
   }
   if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of sweep keys");
-  check_keys(
-      root,
-      {"name", "presets", "seeds", "scenario", "set", "grid", "scales", "default_scale", "figures"},
-      path);
+  check_keys(root,
+             {"name", "presets", "seeds", "scenario", "set", "grid", "scales", "default_scale",
+              "figures", "eval_episodes"},
+             path);
   SweepSpec spec;
   spec.name =
       root["name"] ? yaml_string(root["name"], path, "name") : fs::path(path).stem().string();
@@ -178,6 +180,14 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
   if (root["set"]) spec.overrides = read_set_map(root["set"], path + ": set");
   if (root["grid"]) spec.grid = read_grid(root["grid"], path + ": grid");
   if (root["figures"]) spec.figures = read_figures(root["figures"], path + ": figures");
+  auto read_eval_episodes = [](const YAML::Node& node, const std::string& where) {
+    const int64_t n = yaml_int(node, where, "eval_episodes");
+    if (n < 0)
+      throw ConfigError(where + ": eval_episodes is " + std::to_string(n) +
+                        ", expected an integer >= 0 (0: no extra evaluation)");
+    return n;
+  };
+  if (root["eval_episodes"]) spec.eval_episodes = read_eval_episodes(root["eval_episodes"], path);
 
   std::string chosen = scale;
   std::vector<std::string> scale_names;
@@ -194,7 +204,8 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
                         "])");
     const std::string at = path + ": scales." + chosen;
     const YAML::Node s = expect_map(root["scales"][chosen], at);
-    check_keys(s, {"scenario", "set", "presets"}, at);
+    check_keys(s, {"scenario", "set", "presets", "eval_episodes"}, at);
+    if (s["eval_episodes"]) spec.eval_episodes = read_eval_episodes(s["eval_episodes"], at);
     if (s["scenario"]) spec.scenario = yaml_string(s["scenario"], at, "scenario");
     if (s["set"]) {
       const std::vector<std::string> sets = read_set_map(s["set"], at + ".set");

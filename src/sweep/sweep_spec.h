@@ -42,7 +42,13 @@ struct SweepSpec {
   // key -> values: one run per combination (a cartesian product, keys in order).
   std::vector<std::pair<std::string, std::vector<std::string>>> grid;
   std::vector<SweepFigure> figures;
+  // > 0: each finished run's every checkpoint is also evaluated on this many test episodes
+  // (`eval --all-checkpoints --csv RUN/eval_N.csv`), and the report draws from those files.
+  int64_t eval_episodes = 0;
 };
+
+// The file a sweep's 512-episode (or N-episode) evaluation writes into each run folder.
+std::string eval_file_name(int64_t episodes);
 
 // Reads a sweep YAML file (docs/cluster.md "Sweep files") at `scale` ("" = the file's
 // default_scale). Errors (ConfigError) name the file, the key and the bad value; an unknown

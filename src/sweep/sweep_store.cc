@@ -44,6 +44,7 @@ std::string sweep_json_text(const SweepFile& sweep) {
   nlohmann::json j;
   j["name"] = sweep.name;
   j["scale"] = sweep.scale;
+  j["eval_episodes"] = sweep.eval_episodes;
   j["runs"] = nlohmann::json::array();
   for (const SweepRun& r : sweep.runs) j["runs"].push_back(run_json(r));
   j["figures"] = nlohmann::json::array();
@@ -62,6 +63,7 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
     SweepFile s;
     s.name = j.at("name").get<std::string>();
     s.scale = j.at("scale").get<std::string>();
+    s.eval_episodes = j.value("eval_episodes", int64_t{0});  // absent in older sweep folders
     for (const auto& r : j.at("runs")) {
       SweepRun run;
       run.name = r.at("name").get<std::string>();
@@ -107,6 +109,7 @@ SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {
   merged.name = added.name;
   merged.scale = added.scale;
   merged.figures = added.figures;
+  merged.eval_episodes = added.eval_episodes;
   for (const SweepRun& r : added.runs) {
     bool found = false;
     for (const SweepRun& old : existing.runs) {

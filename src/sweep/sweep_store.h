@@ -21,6 +21,7 @@ struct SweepFile {
   std::string scale;
   std::vector<SweepRun> runs;
   std::vector<SweepFigure> figures;
+  int64_t eval_episodes = 0;  // SweepSpec::eval_episodes
 };
 
 std::string sweep_json_path(const std::string& sweep_dir);

@@ -205,10 +205,63 @@ std::vector<std::string> train_command(const SweepRun& run, const std::string& r
   return cmd;
 }
 
+std::vector<std::string> eval_command(const std::string& run_dir, const std::string& areq,
+                                      int64_t episodes) {
+  return {areq,
+          "eval",
+          "--run",
+          run_dir,
+          "--episodes",
+          std::to_string(episodes),
+          "--all-checkpoints",
+          "--csv",
+          (fs::path(run_dir) / eval_file_name(episodes)).string()};
+}
+
+namespace {
+
+// The evaluation of a trained run's every checkpoint (TaskOptions::eval_episodes), logged like
+// train. 0 when done; 75 when a signal stopped it (the file is written only at its end, so the
+// next task evaluates again); any other failure marks the run FAILED (--retry-failed retries).
+int evaluate_run(const TaskOptions& opt, const fs::path& dir, const std::string& log,
+                 std::ostream& out) {
+  const std::vector<std::string> cmd = eval_command(dir.string(), opt.areq, opt.eval_episodes);
+  std::string shown;
+  for (const std::string& a : cmd) shown += (shown.empty() ? "" : " ") + a;
+  append_line(log,
+              "=== areq sweep: evaluate " + opt.run.name + " at " + now_text() + " on " + opt.host);
+  append_line(log, "=== " + shown);
+  const uintmax_t log_start = fs::file_size(log);
+  out << "evaluate: " << dir.string() << " (" << opt.eval_episodes
+      << " test episodes per checkpoint)" << std::endl;
+  const auto t0 = std::chrono::steady_clock::now();
+  const int code = spawn_and_wait(cmd, log);
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  if (code == kExitOk && run_complete(dir.string(), opt.eval_episodes)) {
+    out << "evaluated: " << dir.string() << " (" << format_seconds(seconds) << " s)" << std::endl;
+    return 0;
+  }
+  if (code == kExitStopped) {
+    out << "stopped: " << dir.string() << " (exit 75 during the evaluation; "
+        << format_seconds(seconds) << " s)" << std::endl;
+    return code;
+  }
+  std::string why = last_line(read_text_or_empty(log).substr(log_start));
+  if (why.empty()) why = "(no output)";
+  write_text(dir / kFailedMarker, "exit " + std::to_string(code) +
+                                      ", the evaluation failed: " + why + "\nlog: " + log + "\n");
+  out << "FAILED: " << dir.string() << " (the evaluation, exit " << code << ": " << why
+      << "; log: " << log << ")" << std::endl;
+  return code == 0 ? 1 : code;
+}
+
+}  // namespace
+
 int run_task(const TaskOptions& opt, std::ostream& out) {
   const fs::path dir = run_dir_of(opt.sweep_dir, opt.run.name);
   const std::string log = log_path_of(opt.sweep_dir, opt.run.name);
-  if (fs::exists(dir / kDoneMarker)) {
+  if (run_complete(dir.string(), opt.eval_episodes)) {
     out << "done already: " << dir.string() << std::endl;
     return 0;
   }
@@ -219,6 +272,7 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
         << " holds the log path; remove it or use --retry-failed to run it again)" << std::endl;
     return 1;
   }
+
   RunningMarker marker;
   if (read_running_marker(dir.string(), marker)) {
     const bool mine = !opt.slurm_job.empty() && marker.slurm_job == opt.slurm_job;
@@ -231,16 +285,25 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
     }
   }
 
+  const std::string running = nlohmann::json({{"host", opt.host},
+                                              {"pid", static_cast<int64_t>(getpid())},
+                                              {"slurm_job", opt.slurm_job}})
+                                  .dump() +
+                              "\n";
+  if (fs::exists(dir / kDoneMarker)) {  // trained; only the evaluation is missing
+    fs::create_directories(fs::path(log).parent_path());
+    write_text(dir / kRunningMarker, running);
+    append_line(log, "=== areq sweep: " + opt.run.name + " is trained");
+    const int code = evaluate_run(opt, dir, log, out);
+    fs::remove(dir / kRunningMarker);
+    return code;
+  }
   const int64_t checkpoint = newest_checkpoint(dir.string());
   const bool resume = checkpoint >= 0;
   fs::create_directories(dir);
   fs::create_directories(fs::path(log).parent_path());
   if (!resume) clear_run_folder(dir);
-  write_text(dir / kRunningMarker, nlohmann::json({{"host", opt.host},
-                                                   {"pid", static_cast<int64_t>(getpid())},
-                                                   {"slurm_job", opt.slurm_job}})
-                                           .dump() +
-                                       "\n");
+  write_text(dir / kRunningMarker, running);
   const std::vector<std::string> cmd = train_command(opt.run, dir.string(), opt.areq, resume);
   std::string header = "=== areq sweep: " + std::string(resume ? "resume" : "start") + " " +
                        opt.run.name + " at " + now_text() + " on " + opt.host;
@@ -280,9 +343,10 @@ int run_task(const TaskOptions& opt, std::ostream& out) {
     // `train --resume` reads to see that the run is complete); an older train did not.
     if (!fs::exists(dir / kDoneMarker))
       write_text(dir / kDoneMarker, format_seconds(seconds) + "\n");
-    fs::remove(dir / kRunningMarker);
     out << "finished: " << dir.string() << " (" << format_seconds(seconds) << " s)" << std::endl;
-    return 0;
+    const int eval_code = opt.eval_episodes > 0 ? evaluate_run(opt, dir, log, out) : 0;
+    fs::remove(dir / kRunningMarker);
+    return eval_code;
   }
   if (code == kExitStopped) {
     fs::remove(dir / kRunningMarker);

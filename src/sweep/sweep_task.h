@@ -47,6 +47,9 @@ struct TaskOptions {
   std::string areq;       // the binary that runs `train`
   std::string host;       // this machine (short_hostname())
   std::string slurm_job;  // "JOBID_TASKID" under Slurm, else ""
+  // > 0: after train, `eval --all-checkpoints` on this many episodes into RUN/eval_N.csv; a
+  // finished run without that file gets only the evaluation.
+  int64_t eval_episodes = 0;
 };
 
 // Runs the task and prints one line per event on `out` ("done already: DIR", "start: DIR ...",
@@ -54,5 +57,9 @@ struct TaskOptions {
 // when the run is complete (or another live task runs it), the attempt's train exit code
 // otherwise (75: stopped, resumable), and 1 for a run that was marked FAILED before.
 int run_task(const TaskOptions& options, std::ostream& out);
+
+// `areq eval --run RUN --episodes N --all-checkpoints --csv RUN/eval_N.csv`.
+std::vector<std::string> eval_command(const std::string& run_dir, const std::string& areq,
+                                      int64_t episodes);
 
 }  // namespace areq

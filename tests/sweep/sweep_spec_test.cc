@@ -128,6 +128,11 @@ TEST(SweepSpec, Fig3FileAtEachScale) {
   const std::vector<SweepRun> p = expand_sweep(paper, {});
   EXPECT_EQ(p[0].t_max, 1500000);
   EXPECT_EQ(p[4].t_max, 6000000);
+  // Only the paper scale evaluates every checkpoint on 512 test episodes (the curves of record).
+  EXPECT_EQ(paper.eval_episodes, 512);
+  EXPECT_EQ(quick.eval_episodes, 0);
+  EXPECT_EQ(smoke.eval_episodes, 0);
+  EXPECT_EQ(eval_file_name(512), "eval_512.csv");
 }
 
 TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
@@ -137,6 +142,11 @@ TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
     test::write_text(f, text);
     return error_of([&] { load_sweep_file(f.string(), scale); });
   };
+  EXPECT_NE(err("presets: [areq]\neval_episodes: -4\n")
+                .find("eval_episodes is -4, expected an integer >= 0"),
+            std::string::npos);
+  test::write_text(f, "presets: [areq]\nscales: {big: {eval_episodes: 64}}\n");
+  EXPECT_EQ(load_sweep_file(f.string(), "big").eval_episodes, 64);
   EXPECT_NE(err("presets: [areq]\nseed: 3\n").find(f.string() + ": unknown key 'seed'"),
             std::string::npos);
   EXPECT_NE(err("seeds: 2\n").find("needs presets"), std::string::npos);

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <filesystem>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <thread>
 
@@ -49,12 +50,23 @@ struct TaskFixture : ::testing::Test {
     fs::permissions(p, fs::perms::owner_all);
     return p.string();
   }
-  int task(const std::string& areq, std::string* printed = nullptr) {
+  // A fake `areq` whose `train` runs TRAIN and whose `eval` runs EVAL (the csv path is its last
+  // argument, "${@: -1}"); calls.txt gets "SUBCOMMAND ARGS".
+  std::string fake_areq_with_eval(const std::string& train, const std::string& eval) {
+    const fs::path p = dir / "fake_areq.sh";
+    test::write_text(p, "#!/bin/bash\necho \"$@\" >> '" + (dir / "calls.txt").string() +
+                            "'\nif [ \"$1\" = eval ]; then\n" + eval + "\nelse\n" + train +
+                            "\nfi\n");
+    fs::permissions(p, fs::perms::owner_all);
+    return p.string();
+  }
+  int task(const std::string& areq, std::string* printed = nullptr, int64_t eval_episodes = 0) {
     TaskOptions o;
     o.sweep_dir = dir.string();
     o.run = run;
     o.areq = areq;
     o.host = "testhost";
+    o.eval_episodes = eval_episodes;
     std::ostringstream out;
     const int code = run_task(o, out);
     if (printed) *printed = out.str();
@@ -167,6 +179,66 @@ TEST_F(TaskFixture, DivergedFailsAtOnce) {
   EXPECT_EQ(test::read_text(run_dir() / kFailedMarker).substr(0, 40),
             std::string("exit 3, diverged (exit 3): areq: error: non-finite loss at update 7")
                 .substr(0, 40));
+}
+
+// eval_episodes: after train, every checkpoint on N test episodes into RUN/eval_N.csv; the run
+// is complete only then. A trained run without the file gets only the evaluation; a signal
+// leaves it to the next task; a failed evaluation marks the run FAILED.
+TEST_F(TaskFixture, EvalEpisodesEvaluatesEveryCheckpointAfterTraining) {
+  const std::string csv = (run_dir() / "eval_8.csv").string();
+  const std::string areq =
+      fake_areq_with_eval("exit 0", "echo t_env > \"${@: -1}\"; echo evaluated; exit 0");
+  std::string out;
+  EXPECT_EQ(task(areq, &out, 8), 0);
+  EXPECT_NE(out.find("finished: " + run_dir().string()), std::string::npos);
+  EXPECT_NE(out.find("evaluated: " + run_dir().string()), std::string::npos);
+  EXPECT_EQ(calls(), "train --config areq --seed 0 --out " + run_dir().string() +
+                         " --scenario small --set torch_threads=1 --set t_max=800\n"
+                         "eval --run " +
+                         run_dir().string() + " --episodes 8 --all-checkpoints --csv " + csv +
+                         "\n");
+  EXPECT_TRUE(fs::exists(csv));
+  EXPECT_TRUE(run_complete(run_dir().string(), 8));
+  EXPECT_FALSE(fs::exists(run_dir() / kRunningMarker));
+  EXPECT_NE(test::read_text(log_path_of(dir.string(), run.name)).find("evaluated\n"),
+            std::string::npos);
+  EXPECT_EQ(task(areq, &out, 8), 0);
+  EXPECT_EQ(out, "done already: " + run_dir().string() + "\n");
+
+  // Trained (DONE) without the file: only the evaluation runs.
+  fs::remove(csv);
+  fs::remove(dir / "calls.txt");
+  EXPECT_FALSE(run_complete(run_dir().string(), 8));
+  EXPECT_TRUE(run_complete(run_dir().string(), 0));
+  EXPECT_EQ(classify_run(
+                run_dir().string(), "testhost", [](int64_t) { return false; }, 8)
+                .phase,
+            RunPhase::kWaiting);
+  EXPECT_EQ(task(areq, &out, 8), 0);
+  EXPECT_EQ(calls().substr(0, 5), "eval ");
+  EXPECT_EQ(calls().find("train"), std::string::npos);
+  EXPECT_TRUE(fs::exists(csv));
+}
+
+TEST_F(TaskFixture, AStoppedEvaluationIsLeftToTheNextTaskAFailedOneMarksTheRunFailed) {
+  std::string out;
+  EXPECT_EQ(task(fake_areq_with_eval("exit 0", "exit 75"), &out, 8), 75);
+  EXPECT_NE(out.find("stopped: " + run_dir().string()), std::string::npos);
+  EXPECT_FALSE(fs::exists(run_dir() / kFailedMarker));
+  EXPECT_FALSE(run_complete(run_dir().string(), 8));
+  EXPECT_EQ(
+      task(fake_areq_with_eval("exit 0", "echo 'areq: error: no checkpoint' >&2; exit 2"), &out, 8),
+      2);
+  EXPECT_NE(out.find("FAILED: " + run_dir().string() + " (the evaluation, exit 2"),
+            std::string::npos);
+  EXPECT_NE(test::read_text(run_dir() / kFailedMarker).find("the evaluation failed"),
+            std::string::npos);
+  EXPECT_EQ(classify_run(
+                run_dir().string(), "testhost", [](int64_t) { return false; }, 8)
+                .phase,
+            RunPhase::kFailed);
+  EXPECT_EQ(task(fake_areq_with_eval("exit 0", "exit 0"), &out, 8), 1);
+  EXPECT_NE(out.find("failed already"), std::string::npos);
 }
 
 TEST(FailureVerdict, Rules) {
@@ -305,8 +377,14 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
   r.t_max = 800;
   a.runs = {r};
   a.figures = {{"f.png", "(a) {scale}", {"areq"}, {{"areq", "AREQ"}}}};
+  a.eval_episodes = 512;
   const SweepFile back = parse_sweep_json(sweep_json_text(a), "x");
   EXPECT_EQ(sweep_json_text(back), sweep_json_text(a));
+  EXPECT_EQ(back.eval_episodes, 512);
+  // A sweep.json written before eval_episodes existed reads as 0.
+  nlohmann::json old = nlohmann::json::parse(sweep_json_text(a));
+  old.erase("eval_episodes");
+  EXPECT_EQ(parse_sweep_json(old.dump(), "old").eval_episodes, 0);
   EXPECT_EQ(back.figures[0].labels[0].second, "AREQ");
 
   SweepFile more = a;

@@ -49,6 +49,11 @@ Command add_bench_command(CLI::App& app) {
   learner->add_flag("!--no-naive", lopt->naive, "Skip the per-step-loop update");
   learner->add_flag("!--no-pymarl", lopt->pymarl, "Skip the pymarl-style QMIX update");
   learner->add_option("--profile", lopt->profile, "Write a Chrome trace of one update here");
+  learner
+      ->add_option("--device", lopt->device,
+                   "cpu or cuda: where the updates and the SGEMM run (default cpu, whatever "
+                   "the configs' device)")
+      ->check(CLI::IsMember({"cpu", "cuda"}));
   auto copt = std::make_shared<CheckpointBenchOptions>();
   CLI::App* ckpt = bench->add_subcommand(
       "checkpoint", "Checkpoint sizes and save/load times (networks; buffer.bin of N episodes)");

@@ -2,6 +2,7 @@
 #include "bench/learner_bench.h"
 
 #include <torch/csrc/autograd/profiler.h>
+#include <torch/cuda.h>
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -72,12 +73,25 @@ std::vector<UpdateTimes> interleaved_medians(int warmup, int iters,
   return out;
 }
 
-// A large SGEMM under the current thread settings: the machine's practical peak.
-double sgemm_gflops() {
-  const int64_t n = 1024;
-  const torch::Tensor a = torch::randn({n, n}), b = torch::randn({n, n});
+// Waits for the work queued on a CUDA device, so that a timed call includes it.
+void synchronize(const torch::Device& device) {
+  if (device.is_cuda()) torch::cuda::synchronize();
+}
+
+// The side of the SGEMM that gives the device's practical peak: 1024 on a CPU; a GPU needs a
+// larger one to fill it.
+int64_t sgemm_size(const torch::Device& device) { return device.is_cuda() ? 4096 : 1024; }
+
+// A large SGEMM under the current thread settings, on `device`: the machine's practical peak.
+double sgemm_gflops(const torch::Device& device) {
+  const int64_t n = sgemm_size(device);
+  const auto on = torch::TensorOptions().device(device);
+  const torch::Tensor a = torch::randn({n, n}, on), b = torch::randn({n, n}, on);
   torch::Tensor c = torch::mm(a, b);
-  const double ms = median_ms(2, 9, [&] { c = torch::mm(a, b); });
+  const double ms = median_ms(2, 9, [&] {
+    c = torch::mm(a, b);
+    synchronize(device);
+  });
   return 2.0 * n * n * n / (ms * 1e-3) / 1e9;
 }
 
@@ -89,14 +103,18 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     request.preset = name;
     request.scenario = opt.scenario;
     request.overrides = opt.overrides;
+    if (!opt.device.empty()) request.overrides.push_back("device=" + opt.device);
     if (opt.agents > 0) request.overrides.push_back("env.n_agents=" + std::to_string(opt.agents));
     const RunConfig config = load_run_config(request);
     const std::string threads = apply_thread_settings(config);
     const EnvSpec spec = make_spec(config.env);
+    // Without --device the bench stays on the CPU, whatever the config says.
+    const torch::Device device =
+        opt.device.empty() ? torch::Device(torch::kCPU) : run_device(config);
     torch::manual_seed(config.seed);
 
     // A batch of real episodes: the untrained learner acting at epsilon 1 (random actions).
-    QLearner learner(config, spec, torch::Device(torch::kCPU), config.seed);
+    QLearner learner(config, spec, device, config.seed);
     EpisodeBuffer buffer(spec, config.batch_size);
     EpisodeRunner runner(config.env, config.batch_size, config.env_threads, train_seed(config));
     Rng rng(config.seed);
@@ -104,15 +122,26 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     const EpisodeBatch batch = buffer.sample(config.batch_size, rng);
     const int64_t B = batch.batch_size(), T = batch.steps();
 
-    const double gemm = sgemm_gflops();
+    const double gemm = sgemm_gflops(device);
     const double gflop = update_gflop(config, spec, B, T);
-    QLearner naive(config, spec, torch::Device(torch::kCPU), config.seed);
+    QLearner naive(config, spec, device, config.seed);
     naive.set_per_step_forward(true);
     std::unique_ptr<PymarlQmix> pymarl;
-    if (opt.pymarl) pymarl = std::make_unique<PymarlQmix>(config, spec);
-    std::vector<std::function<void()>> variants = {[&] { learner.train(batch); }};
-    if (opt.naive) variants.push_back([&] { naive.train(batch); });
-    if (opt.pymarl) variants.push_back([&] { pymarl->train(batch); });
+    if (opt.pymarl) pymarl = std::make_unique<PymarlQmix>(config, spec, device);
+    std::vector<std::function<void()>> variants = {[&] {
+      learner.train(batch);
+      synchronize(device);
+    }};
+    if (opt.naive)
+      variants.push_back([&] {
+        naive.train(batch);
+        synchronize(device);
+      });
+    if (opt.pymarl)
+      variants.push_back([&] {
+        pymarl->train(batch);
+        synchronize(device);
+      });
     const std::vector<UpdateTimes> times = interleaved_medians(opt.warmup, opt.iters, variants);
     const double ms = times[0].wall_ms, cpu_ms = times[0].cpu_ms;
     if (!opt.profile.empty()) {
@@ -124,6 +153,7 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"config", config.name},
         {"agent", config.agent},
         {"mixer", config.mixer},
+        {"device", device.str()},
         {"ensemble", config.ensemble_size},
         {"batch_size", B},
         {"T", T},
@@ -139,6 +169,7 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"cpu_ms_per_update", cpu_ms},
         {"gflop_per_update", gflop},
         {"gemm_gflops", gemm},
+        {"gemm_size", sgemm_size(device)},
         {"achieved_gflops", gflop / (ms * 1e-3)},
         {"efficiency", gflop / (ms * 1e-3) / gemm}};
     size_t next = 1;

@@ -8,6 +8,9 @@
 // both by the wall clock and by the process's CPU time (`cpu_ms_per_update`, `cpu_speedup_*`):
 // with one torch and one BLAS thread the CPU time is not stretched by other processes sharing
 // the cores, so A/B comparisons on a busy machine use it. One JSON line per config.
+// --device cuda runs the learner, its per-step variant, the pymarl-style update and the SGEMM on
+// the GPU (each timed update ends with a device synchronisation); the batch is kept on the CPU,
+// as the trainer keeps it, so every update includes its copy to the device.
 #pragma once
 
 #include <ostream>
@@ -26,6 +29,7 @@ struct LearnerBenchOptions {
   bool naive = true;
   bool pymarl = true;
   std::string profile;  // when set: a Chrome trace of one update of the last config
+  std::string device;   // cpu | cuda: overrides the configs' device (empty: cpu)
 };
 
 int run_learner_bench(const LearnerBenchOptions& options, std::ostream& out);

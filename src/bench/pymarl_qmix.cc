@@ -36,8 +36,8 @@ torch::Tensor PymarlQmix::Mixer::forward(const torch::Tensor& agent_qs,
   return (torch::bmm(hidden, w_final) + vv).view({bs, -1, 1});
 }
 
-PymarlQmix::PymarlQmix(const RunConfig& config, const EnvSpec& spec)
-    : config_(config), spec_(spec) {
+PymarlQmix::PymarlQmix(const RunConfig& config, const EnvSpec& spec, const torch::Device& device)
+    : config_(config), spec_(spec), device_(device) {
   const int64_t n = spec.n_agents, A = spec.n_actions;
   input_dim_ = spec.local_map_size() + spec.local_goals_size() + spec.goal_dist_size() + A + n;
   state_dim_ = spec.state_size();
@@ -46,6 +46,10 @@ PymarlQmix::PymarlQmix(const RunConfig& config, const EnvSpec& spec)
   mixer_ = std::make_shared<Mixer>(state_dim_, n, config.mixing_embed_dim, config.hypernet_embed);
   target_mixer_ =
       std::make_shared<Mixer>(state_dim_, n, config.mixing_embed_dim, config.hypernet_embed);
+  agent_->to(device_);
+  target_agent_->to(device_);
+  mixer_->to(device_);
+  target_mixer_->to(device_);
   copy_module_state(*agent_, *target_agent_);
   copy_module_state(*mixer_, *target_mixer_);
   for (auto& p : agent_->parameters()) params_.push_back(p);
@@ -61,15 +65,17 @@ torch::Tensor PymarlQmix::agent_inputs(const EpisodeBatch& b, int64_t t) const {
   std::vector<torch::Tensor> parts = {b.local_map.select(1, t).reshape({B, n, -1}),
                                       b.local_goals.select(1, t).reshape({B, n, -1}),
                                       b.goal_dist.select(1, t)};
-  parts.push_back(t == 0 ? torch::zeros({B, n, A})
+  const auto on = torch::TensorOptions().device(device_);
+  parts.push_back(t == 0 ? torch::zeros({B, n, A}, on)
                          : torch::one_hot(b.actions.select(1, t - 1), A).to(torch::kFloat32));
-  parts.push_back(torch::eye(n).unsqueeze(0).expand({B, -1, -1}));
+  parts.push_back(torch::eye(n, on).unsqueeze(0).expand({B, -1, -1}));
   return torch::cat(parts, -1).reshape({B * n, -1});
 }
 
 torch::Tensor PymarlQmix::mac_out(Agent& agent, const EpisodeBatch& b) {
   const int64_t B = b.batch_size(), n = spec_.n_agents, T1 = b.steps() + 1;
-  torch::Tensor h = torch::zeros({B * n, config_.rnn_hidden_dim});
+  torch::Tensor h =
+      torch::zeros({B * n, config_.rnn_hidden_dim}, torch::TensorOptions().device(device_));
   std::vector<torch::Tensor> outs;
   for (int64_t t = 0; t < T1; ++t) {
     const torch::Tensor x = torch::relu(agent.fc1->forward(agent_inputs(b, t)));
@@ -79,7 +85,8 @@ torch::Tensor PymarlQmix::mac_out(Agent& agent, const EpisodeBatch& b) {
   return torch::stack(outs, 1);  // [B, T+1, n, A]
 }
 
-double PymarlQmix::train(const EpisodeBatch& b) {
+double PymarlQmix::train(const EpisodeBatch& cpu_batch) {
+  const EpisodeBatch b = cpu_batch.to(device_);
   const int64_t T = b.steps();
   const torch::Tensor out = mac_out(*agent_, b);
   const torch::Tensor chosen =

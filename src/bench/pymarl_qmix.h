@@ -3,7 +3,8 @@
 // over the whole batch, its four separate state hypernetworks (hyper_w_1, hyper_w_final,
 // hyper_b_1, V), the target network run with autograd on (pymarl detaches the targets
 // afterwards), RMSprop. Same maths as QLearner with agent=rnn, mixer=qmix, N=1; none of its
-// speed-ups.
+// speed-ups. On `device` (CPU by default; the batch is copied there in each update, as
+// QLearner::train does).
 #pragma once
 
 #include <memory>
@@ -18,8 +19,9 @@ namespace areq {
 
 class PymarlQmix {
  public:
-  PymarlQmix(const RunConfig& config, const EnvSpec& spec);
-  // One update on `batch` (CPU). Returns the loss.
+  PymarlQmix(const RunConfig& config, const EnvSpec& spec,
+             const torch::Device& device = torch::Device(torch::kCPU));
+  // One update on `batch` (on any device; moved to this one's). Returns the loss.
   double train(const EpisodeBatch& batch);
   int64_t input_dim() const { return input_dim_; }
   int64_t state_dim() const { return state_dim_; }
@@ -42,6 +44,7 @@ class PymarlQmix {
 
   RunConfig config_;
   EnvSpec spec_;
+  torch::Device device_;
   int64_t input_dim_, state_dim_;
   std::shared_ptr<Agent> agent_, target_agent_;
   std::shared_ptr<Mixer> mixer_, target_mixer_;

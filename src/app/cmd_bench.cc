@@ -53,6 +53,11 @@ Command add_bench_command(CLI::App& app) {
       ->add_option("--buffer", lopt->buffer,
                    "Sample the batch from this buffer.bin (a checkpoint's replay buffer)")
       ->check(CLI::ExistingFile);
+  learner
+      ->add_option("--device", lopt->device,
+                   "cpu or cuda: where the updates and the SGEMM run (default cpu, whatever "
+                   "the configs' device)")
+      ->check(CLI::IsMember({"cpu", "cuda"}));
   auto copt = std::make_shared<CheckpointBenchOptions>();
   CLI::App* ckpt = bench->add_subcommand(
       "checkpoint", "Checkpoint sizes and save/load times (networks; buffer.bin of N episodes)");

@@ -225,8 +225,11 @@ TEST(AgentNet, NoLocalGoalGivesTheGoalDistributionValue) {
     }
   ASSERT_FALSE(torch::equal(junk.local_goals, obs.local_goals));
   const Embedding after = embedder.forward(junk);
-  EXPECT_TRUE(torch::equal(before.member, after.member));
-  EXPECT_TRUE(torch::equal(before.shared, after.shared));
+  // Not bitwise: LibTorch 2.11's CPU kernels gave 1.5e-8 between two calls on the same rows; a
+  // junk goal that leaked in would move a value by ~0.1.
+  EXPECT_TRUE(torch::allclose(before.member, after.member, 1e-6, 1e-7))
+      << (before.member - after.member).abs().max();
+  EXPECT_TRUE(torch::allclose(before.shared, after.shared, 1e-6, 1e-7));
 }
 
 // Running T steps at once equals T single-step calls carrying the hidden state, for every kind.

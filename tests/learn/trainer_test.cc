@@ -31,10 +31,12 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// A fresh folder unique to the running test (and parameter).
+// A fresh folder unique to the running test (and parameter) and process, so that two test runs
+// on one machine (two checkouts) never share one.
 fs::path test_dir(const std::string& suffix = "") {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  std::string name = std::string("areq_") + info->test_suite_name() + "_" + info->name() + suffix;
+  std::string name = std::string("areq_") + info->test_suite_name() + "_" + info->name() + suffix +
+                     "_" + std::to_string(getpid());
   std::replace(name.begin(), name.end(), '/', '_');
   const fs::path dir = fs::path(::testing::TempDir()) / name;
   fs::remove_all(dir);
@@ -717,7 +719,8 @@ TEST(TrainerFolder, ARunFolderInUseIsLocked) {
   fs::remove_all(dir);
 }
 
-// nan_policy: stop — a diverging run (lr 1e10) stops before the optimizer step with
+// nan_policy: stop — a diverging run (lr 1e30: after one Adam step the parameters are ~1e30, so
+// any output squared overflows float32) stops before the optimizer step with
 // DivergedError naming t_env and the last good checkpoint, which it leaves as it was and writes
 // no other. skip_update — the same run goes on, counts what it skipped, and every parameter of
 // its checkpoints is finite.
@@ -729,10 +732,10 @@ TEST(TrainerNanGuard, ADivergingRunStopsAndKeepsItsLastGoodCheckpoint) {
   const std::vector<int64_t> before = checkpoint_steps(dir);
   const fs::path last = latest_checkpoint(dir.string());
   const std::string agent = test::read_text(last / "agent.pt");
-  RunConfig diverging = stop_test_config({"t_max=2000", "save_interval=100", "lr=1e10"});
+  RunConfig diverging = stop_test_config({"t_max=2000", "save_interval=100", "lr=1e30"});
   try {
     Trainer(diverging, dir.string(), true, TrainerOptions{false}).run();
-    FAIL() << "lr 1e10 did not diverge";
+    FAIL() << "lr 1e30 did not diverge";
   } catch (const DivergedError& e) {
     const std::string msg = e.what();
     EXPECT_NE(msg.find("non-finite"), std::string::npos) << msg;

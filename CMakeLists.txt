@@ -175,7 +175,7 @@ target_link_libraries(areq PRIVATE areq_env areq_config areq_bench areq_viz areq
                                    CLI11::CLI11
                                    areq_options)
 if(NOT AREQ_ENV_ONLY)
-  target_sources(areq PRIVATE src/app/cmd_train.cc)
+  target_sources(areq PRIVATE src/app/cmd_train.cc src/app/cmd_export.cc)
   target_link_libraries(areq PRIVATE areq_learner_bench)
   target_compile_definitions(areq PRIVATE AREQ_WITH_TORCH)
 endif()

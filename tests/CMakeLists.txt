@@ -80,6 +80,11 @@ if(NOT AREQ_ENV_ONLY)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/eval_all_checkpoints_test.sh
                    $<TARGET_FILE:areq>)
   set_tests_properties(eval_all_checkpoints PROPERTIES LABELS learn TIMEOUT 300)
+  # `areq export` and the shipped policies under models/ (each reproduces its model.json).
+  add_test(NAME models
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/models_test.sh $<TARGET_FILE:areq>
+                   ${CMAKE_SOURCE_DIR})
+  set_tests_properties(models PROPERTIES LABELS learn TIMEOUT 600)
   # The failure contract from the command line (DESIGN §8): signals, locks, damaged checkpoints,
   # bad arguments, divergence, unwritable outputs; SIGKILL at random moments; a full disk.
   add_test(NAME train_failures

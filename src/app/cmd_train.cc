@@ -151,7 +151,10 @@ int run_eval(const EvalOptions& opt) {
   std::vector<std::string> csv_lines = {join(eval_csv_columns(), ",")};
   for (size_t i = 0; i < checkpoints.size(); ++i) {
     const std::string& ckpt = checkpoints[i];
-    learner.load(ckpt);
+    if (QLearner::is_policy_only(ckpt))  // an exported policy folder (areq export)
+      learner.load_policy(ckpt);
+    else
+      learner.load(ckpt);
     std::vector<EpisodeRecord> records;
     const RoundSummary s =
         evaluate(learner, config, episodes, record ? &records : nullptr, opt.epsilon);

@@ -26,5 +26,7 @@ Command add_sweep_command(CLI::App& app);
 // `areq train`: train a preset; `areq eval`: evaluate a run's checkpoint (LibTorch builds only).
 Command add_train_command(CLI::App& app);
 Command add_eval_command(CLI::App& app);
+// `areq export`: a run's policy as a small folder that `eval --run` loads (models/).
+Command add_export_command(CLI::App& app);
 
 }  // namespace areq

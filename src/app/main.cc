@@ -66,6 +66,7 @@ int main(int argc, char** argv) {
 #ifdef AREQ_WITH_TORCH
   commands["train"] = areq::add_train_command(app);
   commands["eval"] = areq::add_eval_command(app);
+  commands["export"] = areq::add_export_command(app);
 #endif
   if (argc > 1 && argv[1][0] != '-' && !commands.count(argv[1])) {
     std::cerr << "areq: unknown subcommand '" << argv[1] << "'" << closest_name(argv[1], commands)

@@ -366,6 +366,17 @@ void QLearner::load(const std::string& dir) {
   rng_.set_state(state);
 }
 
+void QLearner::load_policy(const std::string& dir) {
+  load_archive((std::filesystem::path(dir) / "agent.pt").string(), device_,
+               [&](torch::serialize::InputArchive& a) { agent_->load(a); });
+  copy_module_state(*agent_, *target_agent_);
+}
+
+bool QLearner::is_policy_only(const std::string& dir) {
+  namespace fs = std::filesystem;
+  return fs::exists(fs::path(dir) / "agent.pt") && !fs::exists(fs::path(dir) / "optimizer.pt");
+}
+
 bool QLearner::parameters_finite() const {
   torch::NoGradGuard no_grad;
   for (const torch::Tensor& p : params_)

@@ -75,6 +75,11 @@ class QLearner {
   // ConfigError naming it.
   void save(const std::string& dir) const;
   void load(const std::string& dir);
+  // Only the policy: agent.pt into the agent network (and its target copy), for evaluating an
+  // exported folder (`areq export`), which holds no mixer, optimizer or counters.
+  void load_policy(const std::string& dir);
+  // Whether `dir` is such a policy-only checkpoint (agent.pt without optimizer.pt).
+  static bool is_policy_only(const std::string& dir);
   // Whether every online parameter is finite (checked before a checkpoint is written).
   bool parameters_finite() const;
 

@@ -78,7 +78,6 @@ void remove_temporary_checkpoints(const fs::path& run_dir) {
   }
 }
 
-// The t_env of a DONE marker, or -1 when it is absent or unreadable.
 // What DONE says: the t_env the run ended at (-1: no readable marker) and whether it ended
 // there for stop_success rather than t_max.
 struct DoneMarker {

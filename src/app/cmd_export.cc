@@ -37,17 +37,7 @@ int run_export(const ExportOptions& opt) {
     throw ConfigError("--episodes " + std::to_string(opt.episodes) +
                       " is invalid: expected an integer >= 1");
   const RunConfig config = load_run_folder_config(opt.run);
-  std::string ckpt;
-  if (opt.checkpoint >= 0) {
-    ckpt = (fs::path(opt.run) / "checkpoints" / std::to_string(opt.checkpoint)).string();
-    if (!fs::exists(fs::path(ckpt) / "trainer_state.json"))
-      throw ConfigError("--checkpoint " + std::to_string(opt.checkpoint) + ": no checkpoint at " +
-                        ckpt);
-  } else {
-    const std::vector<std::string> all = complete_checkpoints(opt.run);
-    if (all.empty()) throw ConfigError("--run " + opt.run + ": no checkpoint in it");
-    ckpt = all.back();
-  }
+  const std::string ckpt = checkpoint_folder(opt.run, opt.checkpoint);
   if (fs::exists(opt.out) && !fs::is_empty(opt.out))
     throw ConfigError("--out " + opt.out + " exists and is not empty (export writes a new folder)");
   const std::string t = fs::path(ckpt).filename().string();

@@ -127,17 +127,12 @@ int run_eval(const EvalOptions& opt) {
         "--all-checkpoints evaluates every checkpoint; drop --checkpoint and --record (record "
         "one checkpoint at a time)");
   std::vector<std::string> checkpoints;
-  if (opt.checkpoint != EvalOptions::kUnset) {
-    const std::string ckpt =
-        (fs::path(opt.run) / "checkpoints" / std::to_string(opt.checkpoint)).string();
-    if (!fs::exists(fs::path(ckpt) / "trainer_state.json"))
-      throw ConfigError("--checkpoint " + std::to_string(opt.checkpoint) + ": no checkpoint at " +
-                        ckpt);
-    checkpoints = {ckpt};
-  } else {
+  if (opt.all_checkpoints) {
     checkpoints = complete_checkpoints(opt.run);
     if (checkpoints.empty()) throw ConfigError("--run " + opt.run + ": no checkpoint in it");
-    if (!opt.all_checkpoints) checkpoints = {checkpoints.back()};  // the newest
+  } else {
+    checkpoints = {
+        checkpoint_folder(opt.run, opt.checkpoint == EvalOptions::kUnset ? -1 : opt.checkpoint)};
   }
   apply_thread_settings(config);
   QLearner learner(config, make_spec(config.env), run_device(config), 0);

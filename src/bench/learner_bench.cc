@@ -134,9 +134,12 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     for (int64_t l : lengths) filled_steps += l;
     // With packing on and padding in the batch, the same update on the padded rectangle too.
     const bool padded_variant = config.pack_episodes && filled_steps < B * T;
-    RunConfig padded_config = config;
-    padded_config.pack_episodes = false;
-    QLearner padded(padded_config, spec, device, config.seed);
+    std::unique_ptr<QLearner> padded;
+    if (padded_variant) {
+      RunConfig padded_config = config;
+      padded_config.pack_episodes = false;
+      padded = std::make_unique<QLearner>(padded_config, spec, device, config.seed);
+    }
 
     const double gemm = sgemm_gflops(device);
     const double gflop = update_gflop(config, spec, B, T);
@@ -150,7 +153,7 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     }};
     if (padded_variant)
       variants.push_back([&] {
-        padded.train(batch);
+        padded->train(batch);
         synchronize(device);
       });
     if (opt.naive)

@@ -188,11 +188,12 @@ LearnerStats QLearner::train(const EpisodeBatch& cpu_batch) {
     obs_next = obs_from_cells(b, features_, next);
     obs_now = obs_from_cells(b, features_, now);
     const torch::Tensor episode = on_device(now.episode_index());
+    const torch::Tensor step = on_device(now.step_index());
     if (S > 0) {
-      state_now = selected.index({episode, on_device(now.step_index())});
+      state_now = selected.index({episode, step});
       state_next = selected.index({episode, on_device(now.step_index(1))});
     }
-    actions_now = b.actions.index({episode, on_device(now.step_index())});  // [P, n]
+    actions_now = b.actions.index({episode, step});  // [P, n]
   } else {
     obs_next = obs_from_batch(b, features_);
     obs_now = obs_next.narrow_rows(0, online_steps * B * n);

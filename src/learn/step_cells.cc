@@ -1,4 +1,5 @@
-// Packed (step, episode) cells of a replay batch (DESIGN §6; docs/benchmarks.md, "Packed episodes").
+// Packed (step, episode) cells of a replay batch (DESIGN §6; docs/benchmarks.md, "Packed
+// episodes").
 #include "learn/step_cells.h"
 
 #include <algorithm>

@@ -153,6 +153,18 @@ std::string default_run_dir(const RunConfig& config) {
       .string();
 }
 
+std::string checkpoint_folder(const std::string& run_dir, long long t) {
+  if (t < 0) {
+    const std::vector<std::string> all = complete_checkpoints(run_dir);
+    if (all.empty()) throw ConfigError("--run " + run_dir + ": no checkpoint in it");
+    return all.back();
+  }
+  const std::string ckpt = (fs::path(run_dir) / "checkpoints" / std::to_string(t)).string();
+  if (!fs::exists(fs::path(ckpt) / "trainer_state.json"))
+    throw ConfigError("--checkpoint " + std::to_string(t) + ": no checkpoint at " + ckpt);
+  return ckpt;
+}
+
 std::vector<std::string> complete_checkpoints(const std::string& run_dir) {
   const fs::path dir = fs::path(run_dir) / "checkpoints";
   std::error_code ec;

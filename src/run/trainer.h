@@ -44,6 +44,9 @@ std::string default_run_dir(const RunConfig& config);
 // The complete checkpoint folders under run_dir/checkpoints (named by their t_env, holding
 // trainer_state.json, which is written last), oldest first; empty when none.
 std::vector<std::string> complete_checkpoints(const std::string& run_dir);
+// The folder of the run's complete checkpoint at t_env `t` (t < 0: the newest); a ConfigError
+// naming --checkpoint or --run when there is none.
+std::string checkpoint_folder(const std::string& run_dir, long long t);
 // The newest of them ("" when none).
 std::string latest_checkpoint(const std::string& run_dir);
 

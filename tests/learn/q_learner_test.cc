@@ -130,6 +130,21 @@ void expect_same_parameters(QLearner& a, QLearner& b, const std::string& what) {
   }
 }
 
+// Two learners that made the same update up to float rounding: the statistics of their last
+// update (sa, sb) and every parameter after it.
+void expect_same_update(QLearner& a, QLearner& b, const LearnerStats& sa, const LearnerStats& sb,
+                        const std::string& what) {
+  EXPECT_NEAR(sa.loss, sb.loss, 1e-5 * std::max(1.0, sb.loss)) << what;
+  EXPECT_NEAR(sa.td_error_abs, sb.td_error_abs, 1e-5 * std::max(1.0, sb.td_error_abs)) << what;
+  EXPECT_NEAR(sa.q_taken_mean, sb.q_taken_mean, 1e-5) << what;
+  EXPECT_NEAR(sa.target_mean, sb.target_mean, 1e-5) << what;
+  EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-4 * std::max(1.0, sb.grad_norm)) << what;
+  const auto pa = all_params(a), pb = all_params(b);
+  for (size_t i = 0; i < pa.size(); ++i)
+    EXPECT_TRUE(torch::allclose(pa[i].second, pb[i].second, 1e-5, 1e-6))
+        << what << " " << pa[i].first;
+}
+
 // Zeroes a module's parameters, then sets the named ones.
 void set_params(torch::nn::Module& m, const std::map<std::string, torch::Tensor>& values) {
   torch::NoGradGuard no_grad;
@@ -466,13 +481,7 @@ TEST(QLearnerLoss, PerStepForwardGivesTheSameUpdate) {
     b->set_per_step_forward(true);
     const LearnerStats sa = a->train(batch);
     const LearnerStats sb = b->train(batch);
-    EXPECT_NEAR(sa.loss, sb.loss, 1e-5 * std::max(1.0, sa.loss)) << preset;
-    EXPECT_NEAR(sa.target_mean, sb.target_mean, 1e-5) << preset;
-    EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-4 * std::max(1.0, sa.grad_norm)) << preset;
-    const auto pa = all_params(*a), pb = all_params(*b);
-    for (size_t i = 0; i < pa.size(); ++i)
-      EXPECT_TRUE(torch::allclose(pa[i].second, pb[i].second, 1e-5, 1e-6))
-          << preset << " " << pa[i].first;
+    expect_same_update(*a, *b, sa, sb, preset);
   }
 }
 
@@ -510,16 +519,7 @@ TEST(QLearnerLoss, PackedEpisodesGiveTheSameUpdateAsThePaddedRectangle) {
           preset + (extra.empty() ? "" : " " + extra[0]) + ", update " + std::to_string(update);
       EXPECT_EQ(sa.cells, 2 + 5 + 1 + 5 + 3) << what;
       EXPECT_EQ(sb.cells, 5 * 5) << what;
-      EXPECT_NEAR(sa.loss, sb.loss, 1e-5 * std::max(1.0, sb.loss)) << what;
-      EXPECT_NEAR(sa.td_error_abs, sb.td_error_abs, 1e-5 * std::max(1.0, sb.td_error_abs)) << what;
-      EXPECT_NEAR(sa.q_taken_mean, sb.q_taken_mean, 1e-5) << what;
-      EXPECT_NEAR(sa.target_mean, sb.target_mean, 1e-5 * std::max(1.0, std::abs(sb.target_mean)))
-          << what;
-      EXPECT_NEAR(sa.grad_norm, sb.grad_norm, 1e-4 * std::max(1.0, sb.grad_norm)) << what;
-      const auto pa = all_params(*a), pb = all_params(*b);
-      for (size_t i = 0; i < pa.size(); ++i)
-        EXPECT_TRUE(torch::allclose(pa[i].second, pb[i].second, 1e-5, 1e-6))
-            << what << " " << pa[i].first;
+      expect_same_update(*a, *b, sa, sb, what);
     }
   }
 }

@@ -53,9 +53,14 @@ rc=0; wait "$pid" || rc=$?
 [ "$rc" = 0 ] || grep -q "stopped by SIGINT" "$out/run.err" || fail "SIGINT message: $(cat "$out/run.err")"
 
 # A folder in use is locked: a second --resume fails at once naming the holder (a long run).
-"$areq" train "${small[@]}" --set t_max=1000000 --out "$out/long" >/dev/null 2>"$out/long.err" &
+# (It checkpoints every 400 steps, and the signals wait for its first complete checkpoint, so that
+# the resume below always has one: a double SIGTERM before any checkpoint leaves none to resume.)
+"$areq" train "${small[@]}" --set t_max=1000000 --set save_interval=400 --out "$out/long" \
+  >/dev/null 2>"$out/long.err" &
 pid=$!
 wait_for "$out/long/metrics.csv"
+for _ in $(seq 600); do compgen -G "$out/long/checkpoints/*/trainer_state.json" >/dev/null && break; sleep 0.1; done
+compgen -G "$out/long/checkpoints/*/trainer_state.json" >/dev/null || fail "no checkpoint of $out/long"
 expect 2 "is in use by process $pid on " "$areq" train --resume "$out/long" --quiet
 # Two signals at once: the second exits at once (143); nothing is corrupted, the run resumes.
 kill -TERM "$pid"; kill -TERM "$pid"

@@ -27,6 +27,20 @@ std::string with_scale(std::string title, const std::string& scale) {
   return title;
 }
 
+// The row and curve of a run: its name without the seed, i.e. the preset, plus the grid point
+// when the sweep has a grid (areq_hints__env.size-16__seed1 -> areq_hints__env.size-16).
+std::string run_group(const std::string& run_dir) {
+  const std::string name = fs::path(run_dir).filename().string();
+  const size_t at = name.rfind("__seed");
+  return at == std::string::npos ? name : name.substr(0, at);
+}
+
+std::vector<std::string> run_groups(const std::vector<std::string>& run_dirs) {
+  std::vector<std::string> groups;
+  for (const std::string& d : run_dirs) groups.push_back(run_group(d));
+  return groups;
+}
+
 }  // namespace
 
 std::vector<std::string> finished_runs(const std::string& sweep_dir, const SweepFile& sweep,
@@ -67,18 +81,21 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
     curves.title = with_scale(f.title, sweep.scale);
     curves.gnuplot = gnuplot;
     if (sweep.eval_episodes > 0) curves.metrics_file = eval_file_name(sweep.eval_episodes);
+    curves.groups = run_groups(curves.run_dirs);
     for (const auto& [preset, text] : f.labels) {
       bool present = false;
-      for (const std::string& d : curves.run_dirs) present |= run_preset(d) == preset;
+      for (const std::string& g : curves.groups) present |= g == preset;
       if (present) curves.labels.emplace_back(preset, text);
     }
     write_curves(curves);
     out << "figure: " << curves.out << std::endl;
   }
   std::vector<RunMetrics> runs;
-  for (const std::string& d : all)
+  for (const std::string& d : all) {
     runs.push_back(sweep.eval_episodes > 0 ? read_run(d, eval_file_name(sweep.eval_episodes))
                                            : read_run(d));
+    runs.back().preset = run_group(d);
+  }
   const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
   const fs::path path = fs::path(sweep_dir) / "summary.md";
   write_file_atomically(path.string(), table);

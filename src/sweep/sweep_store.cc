@@ -104,6 +104,18 @@ void write_sweep_json(const std::string& sweep_dir, const SweepFile& sweep) {
   write_file_atomically(sweep_json_path(sweep_dir), sweep_json_text(sweep));
 }
 
+namespace {
+// The run without the settings a resume may change (threads, device, plots): those do not
+// define the run, so a sweep may be continued with other ones.
+SweepRun defining_settings(SweepRun r) {
+  std::vector<std::string> kept;
+  for (const std::string& o : r.overrides)
+    if (!is_resume_override(o)) kept.push_back(o);
+  r.overrides = kept;
+  return r;
+}
+}  // namespace
+
 SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {
   SweepFile merged = existing;
   merged.name = added.name;
@@ -112,13 +124,14 @@ SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {
   merged.eval_episodes = added.eval_episodes;
   for (const SweepRun& r : added.runs) {
     bool found = false;
-    for (const SweepRun& old : existing.runs) {
+    for (SweepRun& old : merged.runs) {
       if (old.name != r.name) continue;
       found = true;
-      if (run_json(old) != run_json(r))
+      if (run_json(defining_settings(old)) != run_json(defining_settings(r)))
         throw ConfigError("the sweep folder already has a run " + r.name +
                           " with other settings (" + describe(old) + "; now " + describe(r) +
                           "): use another --out, or remove that run folder and its entry");
+      old = r;  // the same run; its thread and device settings are the latest command's
     }
     if (!found) merged.runs.push_back(r);
   }

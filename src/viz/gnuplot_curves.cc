@@ -228,6 +228,13 @@ CurvesFiles write_curves(const CurvesOptions& o) {
 
   std::vector<RunMetrics> runs;
   for (const std::string& dir : o.run_dirs) runs.push_back(read_run(dir, o.metrics_file));
+  if (!o.groups.empty()) {
+    if (o.groups.size() != runs.size())
+      throw std::invalid_argument("curve groups: " + std::to_string(o.groups.size()) +
+                                  " names for " + std::to_string(runs.size()) + " runs");
+    for (size_t i = 0; i < runs.size(); ++i)
+      if (!o.groups[i].empty()) runs[i].preset = o.groups[i];
+  }
   std::vector<CurvePanel> panels;
   for (const std::string& m : o.metrics) {
     for (const CurvePanel& p : panels)

@@ -37,6 +37,9 @@ struct CurvesOptions {
   std::vector<std::string> run_dirs;
   std::string metrics_file = "metrics.csv";  // read from each run folder (or `eval --csv`'s file)
   std::vector<std::pair<std::string, std::string>> labels;  // preset -> legend text
+  // The curve each run belongs to, by position in run_dirs; empty: its preset. A sweep with a
+  // grid names a curve per preset and grid point (e.g. areq_hints__env.size-16).
+  std::vector<std::string> groups;
   std::vector<std::string> metrics = default_curve_metrics();
   std::string out = "curves.png";  // .png or .svg
   std::vector<Reference> references;

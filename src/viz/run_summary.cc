@@ -16,7 +16,7 @@ namespace areq {
 namespace {
 
 struct RunFinal {
-  double t_env = 0, success = 0, goals = 0, first_reach = -1, wall = -1;
+  double t_env = 0, success = 0, goals = 0, first_reach = -1, wall = -1, wall_to_reach = -1;
   int eval_episodes = 0;  // final_eval.json (0: none)
   double eval_success = 0, eval_goals = 0;
 };
@@ -38,6 +38,35 @@ void read_final_eval(const std::string& dir, RunFinal& f) {
   }
 }
 
+bool has_column(const RunMetrics& run, const std::string& name) {
+  for (const std::string& c : run.columns)
+    if (c == name) return true;
+  return false;
+}
+
+// The run's wall time at its end and at the first row at or after f.first_reach, from the
+// file's wall_time_s column; a file without one (`eval --csv`'s eval_N.csv) takes both from the
+// run's own metrics.csv, which logs every log_interval env steps.
+void read_wall_times(const RunMetrics& run, RunFinal& f) {
+  RunMetrics own;
+  const RunMetrics* timed = &run;
+  if (!has_column(run, "wall_time_s")) {
+    if (run.dir.empty() || !std::filesystem::exists(std::filesystem::path(run.dir) / "metrics.csv"))
+      return;
+    own = read_run(run.dir);
+    if (!has_column(own, "wall_time_s") || own.rows.empty()) return;
+    timed = &own;
+  }
+  const size_t t = timed->column("t_env"), w = timed->column("wall_time_s");
+  if (!std::isnan(timed->rows.back()[w])) f.wall = timed->rows.back()[w];
+  if (f.first_reach < 0) return;
+  for (const std::vector<double>& row : timed->rows)
+    if (row[t] >= f.first_reach && !std::isnan(row[w])) {
+      f.wall_to_reach = row[w];
+      return;
+    }
+}
+
 RunFinal final_values(const RunMetrics& run, double threshold) {
   if (run.rows.empty()) throw std::invalid_argument("run '" + run.dir + "' has no evaluations");
   const size_t t = run.column("t_env"), s = run.column("test_success_rate");
@@ -52,8 +81,7 @@ RunFinal final_values(const RunMetrics& run, double threshold) {
       f.first_reach = row[t];
       break;
     }
-  for (size_t c = 0; c < run.columns.size(); ++c)
-    if (run.columns[c] == "wall_time_s" && !std::isnan(last[c])) f.wall = last[c];
+  read_wall_times(run, f);
   read_final_eval(run.dir, f);
   return f;
 }
@@ -62,6 +90,10 @@ std::string fixed(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
   return buf;
+}
+
+std::string minutes(double seconds) {
+  return seconds >= 0 ? fixed(seconds / 60.0, 1) + " min" : std::string("—");
 }
 
 // "0.752 ± 0.025 (512 episodes)", with "k of n runs" when not every run has a final_eval.json.
@@ -93,10 +125,11 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
     PresetSummary p;
     p.preset = order[k];
     p.runs = static_cast<int>(finals[k].size());
-    std::vector<double> success, goals, reach, t_env, wall, eval_success, eval_goals;
+    std::vector<double> success, goals, reach, t_env, wall, wall_to_reach, eval_success, eval_goals;
     for (const RunFinal& f : finals[k]) {
       success.push_back(f.success), goals.push_back(f.goals), t_env.push_back(f.t_env);
       if (f.first_reach >= 0) reach.push_back(f.first_reach);
+      if (f.wall_to_reach >= 0) wall_to_reach.push_back(f.wall_to_reach);
       if (f.wall >= 0) wall.push_back(f.wall);
       if (f.eval_episodes > 0) {
         eval_success.push_back(f.eval_success), eval_goals.push_back(f.eval_goals);
@@ -111,6 +144,8 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
     p.reached = static_cast<int>(reach.size());
     if (!reach.empty()) mean_and_std(reach, p.first_reach_mean, unused);
     if (wall.size() == finals[k].size()) mean_and_std(wall, p.wall_time_mean_s, unused);
+    if (!reach.empty() && wall_to_reach.size() == reach.size())
+      mean_and_std(wall_to_reach, p.wall_to_reach_mean_s, unused);
     p.final_eval_runs = static_cast<int>(eval_success.size());
     if (!eval_success.empty()) {
       mean_and_std(eval_success, p.final_eval_success_mean, p.final_eval_success_std);
@@ -125,17 +160,16 @@ std::string summary_markdown(const std::vector<PresetSummary>& rows, double thre
   std::ostringstream s;
   const std::string th = fixed(threshold, 2);
   s << "| preset | runs | final t_env | test success (final) | goals found (final) | "
-    << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time (mean) | "
-    << "test success, final_eval.json |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time to first "
+    << th << " (mean) | wall time (mean) | test success, final_eval.json |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const PresetSummary& p : rows) {
     s << "| " << p.preset << " | " << p.runs << " | " << fixed(p.final_t_env_mean, 0) << " | "
       << fixed(p.success_mean, 3) << " ± " << fixed(p.success_std, 3) << " | "
       << fixed(p.goals_mean, 2) << " ± " << fixed(p.goals_std, 2) << " | " << p.reached << "/"
       << p.runs << " | " << (p.reached > 0 ? fixed(p.first_reach_mean, 0) : std::string("—"))
-      << " | "
-      << (p.wall_time_mean_s >= 0 ? fixed(p.wall_time_mean_s / 60.0, 1) + " min" : std::string("—"))
-      << " | " << final_eval_cell(p) << " |\n";
+      << " | " << minutes(p.wall_to_reach_mean_s) << " | " << minutes(p.wall_time_mean_s) << " | "
+      << final_eval_cell(p) << " |\n";
   }
   return s.str();
 }
@@ -153,6 +187,7 @@ std::string summary_json_lines(const std::vector<PresetSummary>& rows, double th
                         {"threshold", threshold},
                         {"runs_reaching_threshold", p.reached},
                         {"wall_time_s_mean", nullptr},
+                        {"wall_time_s_to_first_reach_mean", nullptr},
                         {"t_env_first_reach_mean", nullptr},
                         {"final_eval_runs", p.final_eval_runs},
                         {"final_eval_episodes", p.final_eval_episodes},
@@ -166,6 +201,7 @@ std::string summary_json_lines(const std::vector<PresetSummary>& rows, double th
     }
     if (p.reached > 0) j["t_env_first_reach_mean"] = p.first_reach_mean;
     if (p.wall_time_mean_s >= 0) j["wall_time_s_mean"] = p.wall_time_mean_s;
+    if (p.wall_to_reach_mean_s >= 0) j["wall_time_s_to_first_reach_mean"] = p.wall_to_reach_mean_s;
     s << j.dump() << "\n";
   }
   return s.str();

@@ -21,6 +21,10 @@ struct PresetSummary {
   int reached = 0;               // runs whose test success ever reached the threshold
   double first_reach_mean = -1;  // mean env steps to the first such evaluation (-1: none)
   double wall_time_mean_s = -1;  // last row's wall_time_s (-1: column missing)
+  // Mean wall_time_s at the first row at or after each reaching run's first reach (-1: none
+  // reached, or a run has no wall times). Files without wall_time_s (eval_N.csv) take both wall
+  // times from the run's metrics.csv.
+  double wall_to_reach_mean_s = -1;
   // From RUN/final_eval.json (the final policy on final_test_nepisode test episodes), over the
   // runs that have one.
   int final_eval_runs = 0;

@@ -23,12 +23,13 @@ cat >"$fake" <<'FAKE'
 [ "$1" = train ] || exit 2
 shift
 [ "$1" = --help ] && exit 0
-resume="" out="" seed="" tmax=""
+resume="" out="" seed="" tmax="" preset=""
 while [ $# -gt 0 ]; do
   case "$1" in
     --resume) resume=1 out="$2" ;;
     --out) out="$2" ;;
     --seed) seed="$2" ;;
+    --config) preset="$2" ;;
     --set) case "$2" in t_max=*) tmax="${2#t_max=}" ;; esac ;;
   esac
   shift 2
@@ -44,7 +45,7 @@ else
   [ ! -e "$out/config.yaml" ] || { echo "areq: error: $out holds a run" >&2; exit 2; }
   mkdir -p "$out"
   echo "$seed $tmax" >"$out/fake_run"
-  echo "name: ${out##*/}" | sed 's/__seed.*//' >"$out/config.yaml"
+  echo "name: $preset" >"$out/config.yaml"
   echo "t_env,test_success_rate,test_goals_found_mean" >"$out/metrics.csv"
   echo "0,0,0" >>"$out/metrics.csv"
   t=0
@@ -79,6 +80,20 @@ grep -qF "areq__seed1   failed  exit 74, the same failure twice (exit 74): areq:
 grep -q '^4 runs: 2 done, 0 running, 0 waiting, 2 failed$' "$tmp/status1.txt" || fail "totals"
 [ "$(head -c 4 "$out/curves.png" | tail -c 3)" = PNG ] || fail "no curves.png of the finished runs"
 grep -q '^| areq | 1 | 1600 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
+
+# Other thread settings continue the same sweep (they do not define a run); any other
+# setting is another run.
+code=0
+"${sweep[@]}" --set blas_threads=0 >"$tmp/threads.txt" 2>&1 || code=$?
+[ "$code" = 1 ] || fail "other threads: exit $code (1: the failed runs): $(cat "$tmp/threads.txt")"
+[ "$(grep -c '^done already: ' "$tmp/threads.txt")" = 2 ] || fail "threads: $(cat "$tmp/threads.txt")"
+
+# A grid: one summary row per preset and grid point, not one per preset.
+out3="$tmp/s3"
+"$areq" sweep run --presets areq --grid "env.size=[12, 16]" --set t_max=800 --jobs 2 \
+  --out "$out3" --areq "$fake" >"$tmp/grid.txt" || fail "grid sweep: $(cat "$tmp/grid.txt")"
+grep -q '^| areq__env.size-12 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
+grep -q '^| areq__env.size-16 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
 
 # Run again: finished runs skipped, failed ones not retried.
 code=0

@@ -406,6 +406,16 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
               std::string::npos)
         << e.what();
   }
+  // Threads and device may change between invocations (as on resume); the entry takes the
+  // latest ones, and any other setting still counts as a different run.
+  SweepFile threads = a;
+  threads.runs[0].overrides = {"torch_threads=1", "blas_threads=0", "t_max=800"};
+  const SweepFile rethreaded = merge_sweep(a, threads);
+  ASSERT_EQ(rethreaded.runs.size(), 1u);
+  EXPECT_EQ(rethreaded.runs[0].overrides, threads.runs[0].overrides);
+  SweepFile threads_and_more = threads;
+  threads_and_more.runs[0].overrides.push_back("lr=0.001");
+  EXPECT_THROW(merge_sweep(a, threads_and_more), ConfigError);
   EXPECT_THROW(parse_sweep_json("{\"name\": 1}", "s.json"), ConfigError);
   EXPECT_THROW(find_run(a, "qplex__seed0"), ConfigError);
 }

@@ -195,6 +195,26 @@ TEST(GnuplotCurves, LabelsRenameAPresetInTheLegend) {
     EXPECT_THROW(parse_label(bad), std::invalid_argument) << bad;
 }
 
+TEST(GnuplotCurves, GroupsSplitOnePresetIntoCurves) {
+  // A sweep's grid: the two areq seeds drawn as two curves (as two grid points would be), the
+  // third run by its preset.
+  const fs::path dir = viz_test::temp_dir();
+  CurvesOptions o = three_runs(dir / "fig.svg");
+  o.groups = {"areq__env.size-12", "areq__env.size-16", ""};
+  const std::string data = viz_test::read_text(write_curves(o).data);
+  EXPECT_TRUE(contains(data, "test_goals_found_mean, areq__env.size-12, 1 run(s)")) << data;
+  EXPECT_TRUE(contains(data, "test_goals_found_mean, areq__env.size-16, 1 run(s)")) << data;
+  EXPECT_TRUE(contains(data, "test_goals_found_mean, qmix_rnn, 1 run(s)")) << data;
+  EXPECT_FALSE(contains(data, ", areq, ")) << data;
+  o.groups = {"one"};
+  try {
+    write_curves(o);
+    FAIL() << "one group name for three runs was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_TRUE(contains(e.what(), "1 names for 3 runs")) << e.what();
+  }
+}
+
 TEST(GnuplotCurves, GnuplotMissingOrFailingIsAClearErrorAndLeavesNoFiles) {
   const fs::path dir = viz_test::temp_dir();
   CurvesOptions o = three_runs(dir / "curves.png");

@@ -36,6 +36,9 @@ TEST(RunSummary, MeansStdsAndFirstReachPerPreset) {
   EXPECT_EQ(s[0].reached, 2);
   EXPECT_DOUBLE_EQ(s[0].first_reach_mean, 15050.0);
   EXPECT_DOUBLE_EQ(s[0].wall_time_mean_s, 50.0625);
+  // Wall time at the first reach: 50 (seed 0, t 20000) and 25.25 (seed 1, t 10100).
+  EXPECT_DOUBLE_EQ(s[0].wall_to_reach_mean_s, (50 + 25.25) / 2);
+  EXPECT_DOUBLE_EQ(s[1].wall_to_reach_mean_s, -1.0);
   EXPECT_EQ(s[1].preset, "qmix_rnn");
   EXPECT_EQ(s[1].runs, 1);
   EXPECT_DOUBLE_EQ(s[1].success_std, 0.0);
@@ -58,19 +61,48 @@ TEST(RunSummary, MeansStdsAndFirstReachPerPreset) {
 TEST(RunSummary, MarkdownAndJsonRows) {
   const std::vector<PresetSummary> s = summarize_runs(three_runs(), 0.5);
   const std::string md = summary_markdown(s, 0.5);
-  EXPECT_NE(md.find("| areq | 2 | 20025 | 0.625 ± 0.125 | 4.50 ± 0.50 | 2/2 | 15050 | 0.8 min | "
-                    "0.688 ± 0.000 (512 episodes, 1 of 2 runs) |"),
+  EXPECT_NE(md.find("| areq | 2 | 20025 | 0.625 ± 0.125 | 4.50 ± 0.50 | 2/2 | 15050 | 0.6 min | "
+                    "0.8 min | 0.688 ± 0.000 (512 episodes, 1 of 2 runs) |"),
             std::string::npos)
       << md;
-  EXPECT_NE(
-      md.find("| qmix_rnn | 1 | 10050 | 0.125 ± 0.000 | 1.00 ± 0.00 | 0/1 | — | 0.4 min | — |"),
-      std::string::npos)
+  EXPECT_NE(md.find("| qmix_rnn | 1 | 10050 | 0.125 ± 0.000 | 1.00 ± 0.00 | 0/1 | — | — | 0.4 min "
+                    "| — |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| wall time to first 0.50 (mean) | wall time (mean) |"), std::string::npos)
       << md;
   const std::string json = summary_json_lines(s, 0.5);
   EXPECT_NE(json.find("\"t_env_first_reach_mean\":null"), std::string::npos) << json;
   EXPECT_NE(json.find("\"test_success_rate_mean\":0.625"), std::string::npos) << json;
   EXPECT_NE(json.find("\"final_eval_success_rate_mean\":0.6875"), std::string::npos) << json;
   EXPECT_NE(json.find("\"final_eval_success_rate_mean\":null"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"wall_time_s_to_first_reach_mean\":37.625"), std::string::npos) << json;
+}
+
+TEST(RunSummary, EvalFileWithoutWallTimesTakesThemFromTheRunsMetrics) {
+  // An `eval --csv` file has no wall_time_s: the wall times come from the run's metrics.csv
+  // (last row 50; first row at or after the file's first reach, t 15000 -> the row at 20000).
+  const std::filesystem::path dir =
+      std::filesystem::path(::testing::TempDir()) / "areq_summary_eval_file";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  std::filesystem::copy(kRuns + "areq__seed0__20261213-100000/metrics.csv", dir / "metrics.csv");
+  std::ofstream(dir / "eval_512.csv") << "t_env,test_goals_found_mean,test_success_rate\n"
+                                      << "5000,1,0.1\n15000,3,0.6\n20000,4,0.55\n";
+  const std::vector<PresetSummary> s =
+      summarize_runs({read_run(dir.string(), "eval_512.csv")}, 0.5);
+  ASSERT_EQ(s.size(), 1u);
+  EXPECT_DOUBLE_EQ(s[0].success_mean, 0.55);
+  EXPECT_DOUBLE_EQ(s[0].first_reach_mean, 15000.0);
+  EXPECT_DOUBLE_EQ(s[0].wall_time_mean_s, 50.0);
+  EXPECT_DOUBLE_EQ(s[0].wall_to_reach_mean_s, 50.0);
+  // Without a metrics.csv beside it: no wall times.
+  std::filesystem::remove(dir / "metrics.csv");
+  const std::vector<PresetSummary> bare =
+      summarize_runs({read_run(dir.string(), "eval_512.csv")}, 0.5);
+  EXPECT_DOUBLE_EQ(bare[0].wall_time_mean_s, -1.0);
+  EXPECT_DOUBLE_EQ(bare[0].wall_to_reach_mean_s, -1.0);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RunSummary, MalformedFinalEvalNamesTheFile) {

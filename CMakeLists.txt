@@ -128,9 +128,28 @@ if(NOT AREQ_ENV_ONLY)
     src/nn/table_attention.cc
     src/nn/embedders.cc
     src/nn/agent_net.cc
-    src/nn/mixers.cc)
+    src/nn/mixers.cc
+    src/nn/small_gemm.cc)
   target_include_directories(areq_nn PUBLIC src)
   target_link_libraries(areq_nn PUBLIC ${TORCH_LIBRARIES} PRIVATE areq_options)
+  # libxsmm (Debian's libxsmm-dev, a static library) for the GRU's per-step GEMMs
+  # (nn/small_gemm.h); without it those stay torch::bmm. Its archive refers to the Fortran BLAS
+  # symbols, so the BLAS that LibTorch loads is named on the link line too.
+  option(AREQ_LIBXSMM "Use libxsmm for the GRU's small GEMMs when it is installed" ON)
+  if(AREQ_LIBXSMM)
+    find_path(LIBXSMM_INCLUDE_DIR libxsmm.h)
+    find_library(LIBXSMM_LIBRARY NAMES libxsmm.a xsmm)
+    find_library(AREQ_BLAS_LIBRARY NAMES blas libblas.so.3 openblas libopenblas.so.0)
+    if(LIBXSMM_INCLUDE_DIR AND LIBXSMM_LIBRARY AND AREQ_BLAS_LIBRARY)
+      message(STATUS "libxsmm: ${LIBXSMM_LIBRARY} (GRU per-step GEMMs)")
+      target_include_directories(areq_nn PRIVATE ${LIBXSMM_INCLUDE_DIR})
+      target_compile_definitions(areq_nn PRIVATE AREQ_HAVE_LIBXSMM=1)
+      target_link_libraries(areq_nn PUBLIC ${LIBXSMM_LIBRARY} ${AREQ_BLAS_LIBRARY} Threads::Threads
+                                           ${CMAKE_DL_LIBS} rt m)
+    else()
+      message(STATUS "libxsmm: not found; the GRU's per-step GEMMs use torch::bmm")
+    endif()
+  endif()
   add_library(areq_learn STATIC
     src/learn/episode_buffer.cc
     src/learn/buffer_checkpoint.cc

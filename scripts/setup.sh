@@ -7,13 +7,13 @@ set -euo pipefail
 
 MAIN_PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libxsmm-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox libgif-dev fonts-dejavu-core zlib1g-dev
 )
 PACKAGES=(
   build-essential cmake ninja-build pkg-config clang-format
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libxsmm-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
   gnuplot-nox libgif-dev fonts-dejavu-core chromium python3

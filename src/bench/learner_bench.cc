@@ -14,6 +14,7 @@
 #include "bench/pymarl_qmix.h"
 #include "config/run_config.h"
 #include "learn/q_learner.h"
+#include "nn/small_gemm.h"
 #include "run/episode_runner.h"
 #include "run/threads.h"
 #include "run/trainer.h"
@@ -141,6 +142,11 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
       padded = std::make_unique<QLearner>(padded_config, spec, device, config.seed);
     }
 
+    // With libxsmm in the build, the same update with the GRU's per-step GEMMs as torch::bmm.
+    const bool bmm_variant = small_gemm_available() && device.is_cpu();
+    std::unique_ptr<QLearner> with_bmm;
+    if (bmm_variant) with_bmm = std::make_unique<QLearner>(config, spec, device, config.seed);
+
     const double gemm = sgemm_gflops(device);
     const double gflop = update_gflop(config, spec, B, T);
     QLearner naive(config, spec, device, config.seed);
@@ -155,6 +161,12 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
       variants.push_back([&] {
         padded->train(batch);
         synchronize(device);
+      });
+    if (bmm_variant)
+      variants.push_back([&] {
+        const bool was = set_small_gemm_enabled(false);
+        with_bmm->train(batch);
+        set_small_gemm_enabled(was);
       });
     if (opt.naive)
       variants.push_back([&] {
@@ -204,6 +216,13 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
       line["padded_ms_per_update"] = padded_t.wall_ms;
       line["padded_cpu_ms_per_update"] = padded_t.cpu_ms;
       line["speedup_vs_padded"] = padded_t.wall_ms / ms;
+    }
+    line["small_gemm"] = bmm_variant ? "libxsmm" : "bmm";
+    if (bmm_variant) {
+      const UpdateTimes bmm_t = times[next++];
+      line["bmm_ms_per_update"] = bmm_t.wall_ms;
+      line["bmm_cpu_ms_per_update"] = bmm_t.cpu_ms;
+      line["speedup_vs_bmm"] = bmm_t.wall_ms / ms;
     }
     if (opt.naive) {
       const UpdateTimes naive_t = times[next++];

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include "nn/small_gemm.h"
+
 namespace areq {
 
 namespace {
@@ -144,7 +146,7 @@ torch::Tensor gru_forward_loop(const torch::Tensor& gates_x, const torch::Tensor
       continue;
     }
     // The biases are added in the loops: baddbmm would first copy b_hh into every row.
-    const torch::Tensor gh = torch::bmm(h_t, w_hh);  // [N, R, 3H], contiguous
+    const torch::Tensor gh = small_bmm(h_t, w_hh);  // [N, R, 3H], contiguous
     const float* ghp = gh.data_ptr<float>();
     const float *bxp = bx.data_ptr<float>(), *bhp = bh.data_ptr<float>();
     for (int64_t m = 0; m < N; ++m)
@@ -235,7 +237,8 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
     torch::Tensor dh_direct = torch::zeros({N, R0, H}, h_prev.options());
     torch::Tensor d_b_ih = torch::zeros({N, 1, 3 * H}, h_prev.options());
     torch::Tensor d_b_hh = torch::zeros({N, 1, 3 * H}, h_prev.options());
-    const torch::Tensor w_hh_t = w_hh.transpose(1, 2);
+    // Contiguous for the fused path's small GEMMs (a [N, 3H, H] copy, once per backward).
+    const torch::Tensor w_hh_t = w_hh.transpose(1, 2).contiguous();
     const bool fused = fused_cpu(dh) && fused_cpu(h_prev) && fused_cpu(r_all) && fused_cpu(w_hh) &&
                        (!d_all.defined() || fused_cpu(d_all));
     for (int64_t t = layout.steps() - 1; t >= 0; --t) {
@@ -275,9 +278,9 @@ class GruSequenceFunction : public torch::autograd::Function<GruSequenceFunction
       }
       // The next (earlier) step reads rows [0, R) from here; plus dh_direct.
       if (R == R0)
-        dh = torch::bmm(gh_t, w_hh_t);  // contiguous, fresh
+        dh = small_bmm(gh_t, w_hh_t);  // contiguous, fresh
       else
-        dh.narrow(1, 0, R).copy_(torch::bmm(gh_t, w_hh_t));
+        dh.narrow(1, 0, R).copy_(small_bmm(gh_t, w_hh_t));
     }
     if (fused) {
       dh = dh + dh_direct;

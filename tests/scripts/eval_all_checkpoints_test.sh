@@ -9,13 +9,9 @@ set -euo pipefail
 areq="$1"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/lib.sh"
 
-"$areq" train --config areq_vdn --scenario small --quiet --out "$out/run" \
-  --set t_max=300 --set batch_size=4 --set buffer_size=16 --set batch_size_run=2 \
-  --set test_nepisode=2 --set final_test_nepisode=0 --set save_interval=100 \
-  --set test_interval=100 --set log_interval=100 --set embed_dim=16 --set rnn_hidden_dim=16 \
-  --set plot_curves=false >/dev/null
+"$areq" train "${tiny_run[@]}" --set final_test_nepisode=0 --out "$out/run" >/dev/null
 mkdir "$out/run/checkpoints/999999"  # an unfinished write: no trainer_state.json
 steps=$(ls "$out/run/checkpoints" | grep -v 999999 | sort -n)
 [ "$(echo "$steps" | wc -l)" -ge 3 ] || fail "expected >= 3 checkpoints, got: $steps"

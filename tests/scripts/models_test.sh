@@ -14,13 +14,9 @@ root="$2"
 py=/usr/bin/python3
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-fail() { echo "FAIL: $*" >&2; exit 1; }
+source "$(dirname "$0")/lib.sh"
 
-"$areq" train --config areq_vdn --scenario small --quiet --out "$out/run" \
-  --set t_max=300 --set batch_size=4 --set buffer_size=16 --set batch_size_run=2 \
-  --set test_nepisode=2 --set final_test_nepisode=4 --set save_interval=100 \
-  --set test_interval=100 --set log_interval=100 --set embed_dim=16 --set rnn_hidden_dim=16 \
-  --set plot_curves=false --set blas_threads=1 >/dev/null
+"$areq" train "${tiny_run[@]}" --set final_test_nepisode=4 --out "$out/run" >/dev/null
 "$areq" export --run "$out/run" --out "$out/model" --episodes 8 >"$out/export.json"
 [ -f "$out/model/model.json" ] && [ -f "$out/model/config.yaml" ] || fail "no model.json/config.yaml"
 [ ! -e "$out/model/checkpoints/"*/optimizer.pt ] || fail "the export holds the optimizer"

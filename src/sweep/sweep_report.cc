@@ -8,6 +8,7 @@
 #include "config/scenario_loader.h"
 #include "sweep/run_folder.h"
 #include "viz/gnuplot_curves.h"
+#include "viz/run_metrics.h"
 #include "viz/run_summary.h"
 
 namespace areq {
@@ -27,17 +28,11 @@ std::string with_scale(std::string title, const std::string& scale) {
   return title;
 }
 
-// The row and curve of a run: its name without the seed, i.e. the preset, plus the grid point
-// when the sweep has a grid (areq_hints__env.size-16__seed1 -> areq_hints__env.size-16).
-std::string run_group(const std::string& run_dir) {
-  const std::string name = fs::path(run_dir).filename().string();
-  const size_t at = name.rfind("__seed");
-  return at == std::string::npos ? name : name.substr(0, at);
-}
-
+// The row and curve of each run: its name without the seed, i.e. the preset, plus the grid
+// point when the sweep has a grid (areq_hints__env.size-16__seed1 -> areq_hints__env.size-16).
 std::vector<std::string> run_groups(const std::vector<std::string>& run_dirs) {
   std::vector<std::string> groups;
-  for (const std::string& d : run_dirs) groups.push_back(run_group(d));
+  for (const std::string& d : run_dirs) groups.push_back(run_name_without_seed(d));
   return groups;
 }
 
@@ -94,7 +89,7 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
   for (const std::string& d : all) {
     runs.push_back(sweep.eval_episodes > 0 ? read_run(d, eval_file_name(sweep.eval_episodes))
                                            : read_run(d));
-    runs.back().preset = run_group(d);
+    runs.back().preset = run_name_without_seed(d);
   }
   const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
   const fs::path path = fs::path(sweep_dir) / "summary.md";

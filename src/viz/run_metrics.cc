@@ -40,6 +40,10 @@ std::string run_preset(const std::string& dir) {
                                   "'name: areq'");
     return name.as<std::string>();
   }
+  return run_name_without_seed(dir);
+}
+
+std::string run_name_without_seed(const std::string& dir) {
   std::string folder = fs::path(dir).lexically_normal().filename().string();
   if (folder.empty()) folder = fs::path(dir).lexically_normal().parent_path().filename().string();
   const size_t cut = folder.find("__seed");

@@ -25,6 +25,10 @@ struct RunMetrics {
 // unreadable file or a missing key is an error), otherwise the folder name up to "__seed".
 std::string run_preset(const std::string& dir);
 
+// A run folder's name up to "__seed": "areq__seed0__20261213-100000" -> "areq", and a sweep run
+// with a grid point "areq_hints__env.size-16__seed1" -> "areq_hints__env.size-16".
+std::string run_name_without_seed(const std::string& dir);
+
 // Reads DIR/FILE: metrics.csv, or a file of the same form such as the one `areq eval --csv`
 // writes (test metrics on more episodes, one row per checkpoint). Errors (std::invalid_argument)
 // name the file and line: a missing file or header, a row with the wrong number of fields, a value

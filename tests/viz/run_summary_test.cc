@@ -9,6 +9,8 @@
 #include <stdexcept>
 #include <string>
 
+#include "test_util.h"
+
 namespace areq {
 namespace {
 
@@ -82,10 +84,7 @@ TEST(RunSummary, MarkdownAndJsonRows) {
 TEST(RunSummary, EvalFileWithoutWallTimesTakesThemFromTheRunsMetrics) {
   // An `eval --csv` file has no wall_time_s: the wall times come from the run's metrics.csv
   // (last row 50; first row at or after the file's first reach, t 15000 -> the row at 20000).
-  const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) / "areq_summary_eval_file";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = viz_test::temp_dir();
   std::filesystem::copy(kRuns + "areq__seed0__20261213-100000/metrics.csv", dir / "metrics.csv");
   std::ofstream(dir / "eval_512.csv") << "t_env,test_goals_found_mean,test_success_rate\n"
                                       << "5000,1,0.1\n15000,3,0.6\n20000,4,0.55\n";
@@ -106,10 +105,7 @@ TEST(RunSummary, EvalFileWithoutWallTimesTakesThemFromTheRunsMetrics) {
 }
 
 TEST(RunSummary, MalformedFinalEvalNamesTheFile) {
-  const std::filesystem::path dir =
-      std::filesystem::path(::testing::TempDir()) / "areq_summary_bad_final_eval";
-  std::filesystem::remove_all(dir);
-  std::filesystem::create_directories(dir);
+  const std::filesystem::path dir = viz_test::temp_dir();
   std::filesystem::copy(kRuns + "areq__seed0__20261213-100000/metrics.csv", dir / "metrics.csv");
   std::ofstream(dir / "final_eval.json") << "{\"episodes\": 512}\n";
   try {

@@ -37,7 +37,8 @@ endif()
 
 # common/: the failure contract shared by every layer (DESIGN §8): exit codes, durable file
 # writes, stop signals. Plain C++17.
-add_library(areq_common STATIC src/common/errors.cc src/common/file_io.cc src/common/stop_signal.cc)
+add_library(areq_common STATIC src/common/errors.cc src/common/file_io.cc src/common/stop_signal.cc
+                               src/common/seed_stats.cc)
 target_include_directories(areq_common PUBLIC src)
 target_link_libraries(areq_common PRIVATE areq_options)
 
@@ -108,6 +109,7 @@ add_library(areq_sweep STATIC
   src/sweep/sweep_store.cc
   src/sweep/run_folder.cc
   src/sweep/sweep_task.cc
+  src/sweep/claims.cc
   src/sweep/sweep_report.cc
   src/sweep/backends.cc)
 target_link_libraries(areq_sweep PUBLIC areq_config areq_viz nlohmann_json::nlohmann_json

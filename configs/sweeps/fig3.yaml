@@ -43,3 +43,24 @@ figures:
     title: "(c) comparison ({scale})"
     presets: [areq, qplex, areq_wo_re, areq_vdn]
     labels: {areq_wo_re: "QMIX (areq_wo_re)"}
+# The paper's claims (§6.1, §6.2), checked by `sweep report` on the finished runs (SWEEP/claims.md;
+# the rules: docs/cluster.md "Claims"). At paper scale the values are the 512-episode test
+# success of each run's final checkpoint.
+claims:
+  - claim: "the attention-based network structure improves the averaged performance of AREQ"
+    higher: areq
+    than: [areq_wo_atten]
+  - claim: "AREQ-wo-s-geo ... suffers from large variance of performance in general"
+    steadier: areq
+    than: [areq_wo_sgeo]
+  # The UTD-1 runs (4x the env steps) at the env steps where areq's runs end.
+  - claim: "randomized ensemble method improves the robustness to high UTD settings"
+    higher: areq
+    than: [areq_wo_re, areq_wo_re_utd1]
+    same_steps: true
+  - claim: "QPLEX and AREQ-VDN have significantly larger variance of their performance compared to AREQ"
+    steadier: areq
+    than: [qplex, areq_vdn]
+  - claim: "QMIX converges in a low score"
+    higher: areq
+    than: [areq_wo_re]

@@ -198,7 +198,7 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
   const std::string areq = a.areq.empty() ? self : absolute(a.areq);
   const std::string workdir = fs::current_path().string();
 
-  SweepFile added{spec.name, spec.scale, runs, spec.figures, spec.eval_episodes};
+  SweepFile added{spec.name, spec.scale, runs, spec.figures, spec.claims, spec.eval_episodes};
   SweepFile merged = added;
   if (fs::exists(sweep_json_path(out))) merged = merge_sweep(read_sweep_json(out), added);
 
@@ -402,8 +402,8 @@ Command add_sweep_command(CLI::App& app) {
   task->add_option("dir", a->dir, "Sweep folder")->required();
   task->add_option("run", a->run, "Run name (a folder of the sweep)")->required();
   task->add_option("--areq", a->areq, "The areq binary that runs `train` (default: this one)");
-  CLI::App* report =
-      sweep->add_subcommand("report", "Draw the sweep's figures and summary.md from its runs");
+  CLI::App* report = sweep->add_subcommand(
+      "report", "Draw the sweep's figures, summary.md and claims.md from its runs");
   report->add_option("dir", a->dir, "Sweep folder")->required();
   return [a, plan, run, status, task, report] {
     if (plan->parsed()) return run_plan_or_run(*a, false);

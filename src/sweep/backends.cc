@@ -218,7 +218,7 @@ std::string slurm_report_script(const SlurmOptions& o, const std::string& sweep_
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# areq sweep " << o.job_name
-    << ": the figures and summary.md of the finished runs (`areq sweep report`),\n"
+    << ": the figures, summary.md and claims.md of the finished runs (`areq sweep report`),\n"
     << "# submitted with --dependency=afterany:<the array job> so that it runs when every task "
        "has ended.\n"
     << "#SBATCH --job-name=" << o.job_name << "-report\n"

@@ -2,10 +2,13 @@
 #include "sweep/sweep_report.h"
 #include "common/file_io.h"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 
 #include "config/scenario_loader.h"
+#include "sweep/claims.h"
 #include "sweep/run_folder.h"
 #include "viz/gnuplot_curves.h"
 #include "viz/run_metrics.h"
@@ -34,6 +37,24 @@ std::vector<std::string> run_groups(const std::vector<std::string>& run_dirs) {
   std::vector<std::string> groups;
   for (const std::string& d : run_dirs) groups.push_back(run_name_without_seed(d));
   return groups;
+}
+
+// The values of `group` for a claim: its runs in the sweep and, of the finished ones, the test
+// success at the claim's point.
+GroupValues group_values(const SweepFile& sweep, const std::vector<RunMetrics>& finished,
+                         const std::string& group, int64_t at_t_env) {
+  GroupValues g;
+  g.group = group;
+  for (const SweepRun& r : sweep.runs) g.expected_runs += run_name_without_seed(r.name) == group;
+  for (const RunMetrics& run : finished) {
+    if (run.preset != group) continue;
+    ++g.finished_runs;
+    const double value = success_at(run, at_t_env);
+    if (std::isnan(value)) continue;
+    g.run_names.push_back(fs::path(run.dir).filename().string());
+    g.values.push_back(value);
+  }
+  return g;
 }
 
 }  // namespace
@@ -95,6 +116,31 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
   const fs::path path = fs::path(sweep_dir) / "summary.md";
   write_file_atomically(path.string(), table);
   out << "summary: " << path.string() << "\n" << table << std::flush;
+  if (sweep.claims.empty()) return 0;
+  std::vector<ClaimResult> results;
+  for (const SweepClaim& claim : sweep.claims) {
+    int64_t at_t_env = 0;  // same_steps: where the claim's preset's runs end
+    if (claim.same_steps)
+      for (const SweepRun& r : sweep.runs)
+        if (run_name_without_seed(r.name) == claim.preset) at_t_env = std::max(at_t_env, r.t_max);
+    std::vector<GroupValues> groups = {group_values(sweep, runs, claim.preset, at_t_env)};
+    for (const std::string& other : claim.than)
+      groups.push_back(group_values(sweep, runs, other, at_t_env));
+    results.push_back(check_claim(claim, groups, at_t_env));
+  }
+  const std::string measure =
+      sweep.eval_episodes > 0
+          ? "test success on " + std::to_string(sweep.eval_episodes) + " episodes (" +
+                eval_file_name(sweep.eval_episodes) + ")"
+          : std::string("test success of the runs' own evaluations (metrics.csv)");
+  const std::string claims = claims_markdown(results, measure);
+  const fs::path claims_path = fs::path(sweep_dir) / "claims.md";
+  write_file_atomically(claims_path.string(), claims);
+  out << "claims: " << claims_path.string() << "\n";
+  for (size_t i = 0; i < results.size(); ++i)
+    out << "  " << i + 1 << ". " << verdict_text(results[i].verdict) << ": "
+        << results[i].claim.claim << "\n";
+  out << std::flush;
   return 0;
 }
 

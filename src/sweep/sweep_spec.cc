@@ -133,6 +133,39 @@ std::string preset_stem(const std::string& preset) {
   return is_config_path(preset) ? fs::path(preset).stem().string() : preset;
 }
 
+std::vector<SweepClaim> read_claims(const YAML::Node& node, const std::string& where,
+                                    const std::vector<std::string>& presets) {
+  if (!node.IsSequence())
+    throw ConfigError(where + " = " + yaml_text(node) + ": expected a list of claims");
+  std::vector<SweepClaim> claims;
+  // A claim names run groups: a preset of the sweep, or PRESET__KEY-VALUE in a grid sweep.
+  auto check_group = [&](const std::string& group, const std::string& at) {
+    const std::string preset = group.substr(0, group.find("__"));
+    for (const std::string& p : presets)
+      if (preset_stem(p) == preset) return;
+    throw ConfigError(at + " = " + group + " is not a run group of the sweep: expected one of [" +
+                      join(presets) + "], or PRESET__KEY-VALUE in a grid sweep");
+  };
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string at = where + "[" + std::to_string(i) + "]";
+    const YAML::Node c = expect_map(node[i], at);
+    check_keys(c, {"claim", "higher", "steadier", "than", "same_steps"}, at);
+    if (!c["claim"] || !c["than"] || (c["higher"] ? 1 : 0) + (c["steadier"] ? 1 : 0) != 1)
+      throw ConfigError(at + ": needs claim, than, and one of higher or steadier");
+    SweepClaim claim;
+    claim.claim = yaml_string(c["claim"], at, "claim");
+    claim.kind = c["higher"] ? "higher" : "steadier";
+    claim.preset = yaml_string(c[claim.kind], at, claim.kind);
+    check_group(claim.preset, at + "." + claim.kind);
+    claim.than = yaml_string_list(c["than"], at, "than");
+    if (claim.than.empty()) throw ConfigError(at + ": than is empty");
+    for (const std::string& g : claim.than) check_group(g, at + ".than");
+    if (c["same_steps"]) claim.same_steps = yaml_bool(c["same_steps"], at, "same_steps");
+    claims.push_back(claim);
+  }
+  return claims;
+}
+
 }  // namespace
 
 std::string eval_file_name(int64_t episodes) { return "eval_" + std::to_string(episodes) + ".csv"; }
@@ -167,7 +200,7 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
   if (!root.IsMap()) throw ConfigError(path + ": expected a mapping of sweep keys");
   check_keys(root,
              {"name", "presets", "seeds", "scenario", "set", "grid", "scales", "default_scale",
-              "figures", "eval_episodes"},
+              "figures", "claims", "eval_episodes"},
              path);
   SweepSpec spec;
   spec.name =
@@ -180,6 +213,7 @@ SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {
   if (root["set"]) spec.overrides = read_set_map(root["set"], path + ": set");
   if (root["grid"]) spec.grid = read_grid(root["grid"], path + ": grid");
   if (root["figures"]) spec.figures = read_figures(root["figures"], path + ": figures");
+  if (root["claims"]) spec.claims = read_claims(root["claims"], path + ": claims", spec.presets);
   auto read_eval_episodes = [](const YAML::Node& node, const std::string& where) {
     const int64_t n = yaml_int(node, where, "eval_episodes");
     if (n < 0)

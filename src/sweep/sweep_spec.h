@@ -29,6 +29,18 @@ struct SweepFigure {
   std::vector<std::pair<std::string, std::string>> labels;  // preset -> legend text
 };
 
+// A claim the report step checks on the finished runs (sweep/claims.h, docs/cluster.md
+// "Claims"): `preset` scores higher than, or varies less across seeds than, each of `than`, in
+// test success at each run's final evaluation, or with `same_steps` at each run's first
+// evaluation at or after the env steps `preset`'s runs end at (its t_max).
+struct SweepClaim {
+  std::string claim;              // the words being checked, e.g. a quote of the paper
+  std::string kind;               // "higher" or "steadier"
+  std::string preset;             // a run group: a preset, or PRESET__KEY-VALUE in a grid sweep
+  std::vector<std::string> than;  // the groups it is compared with
+  bool same_steps = false;
+};
+
 // What the runs are made of, before expansion.
 struct SweepSpec {
   std::string name = "sweep";  // for job names and the default output folder
@@ -42,6 +54,7 @@ struct SweepSpec {
   // key -> values: one run per combination (a cartesian product, keys in order).
   std::vector<std::pair<std::string, std::vector<std::string>>> grid;
   std::vector<SweepFigure> figures;
+  std::vector<SweepClaim> claims;
   // > 0: each finished run's every checkpoint is also evaluated on this many test episodes
   // (`eval --all-checkpoints --csv RUN/eval_N.csv`), and the report draws from those files.
   int64_t eval_episodes = 0;

@@ -54,6 +54,13 @@ std::string sweep_json_text(const SweepFile& sweep) {
     j["figures"].push_back(
         {{"file", f.file}, {"title", f.title}, {"presets", f.presets}, {"labels", labels}});
   }
+  j["claims"] = nlohmann::json::array();
+  for (const SweepClaim& c : sweep.claims)
+    j["claims"].push_back({{"claim", c.claim},
+                           {"kind", c.kind},
+                           {"preset", c.preset},
+                           {"than", c.than},
+                           {"same_steps", c.same_steps}});
   return j.dump(2) + "\n";
 }
 
@@ -83,6 +90,16 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
         fig.labels.emplace_back(l.at(0).get<std::string>(), l.at(1).get<std::string>());
       s.figures.push_back(fig);
     }
+    if (j.contains("claims"))  // absent in older sweep folders
+      for (const auto& c : j.at("claims")) {
+        SweepClaim claim;
+        claim.claim = c.at("claim").get<std::string>();
+        claim.kind = c.at("kind").get<std::string>();
+        claim.preset = c.at("preset").get<std::string>();
+        claim.than = c.at("than").get<std::vector<std::string>>();
+        claim.same_steps = c.at("same_steps").get<bool>();
+        s.claims.push_back(claim);
+      }
     return s;
   } catch (const nlohmann::json::exception& e) {
     throw ConfigError(source + ": not a sweep description (" + e.what() + ")");
@@ -121,6 +138,7 @@ SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added) {
   merged.name = added.name;
   merged.scale = added.scale;
   merged.figures = added.figures;
+  merged.claims = added.claims;
   merged.eval_episodes = added.eval_episodes;
   for (const SweepRun& r : added.runs) {
     bool found = false;

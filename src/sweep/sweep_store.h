@@ -6,7 +6,7 @@
 //   SWEEP/<run>/              run folders (areq train --out)
 //   SWEEP/logs/<run>.log      each run's train output, appended over its attempts
 //   SWEEP/slurm/              the Slurm backend's scripts' output (%A_%a.out)
-//   SWEEP/*.png, summary.md   what `sweep report` draws
+//   SWEEP/*.png, summary.md, claims.md   what `sweep report` writes
 #pragma once
 
 #include <string>
@@ -21,6 +21,7 @@ struct SweepFile {
   std::string scale;
   std::vector<SweepRun> runs;
   std::vector<SweepFigure> figures;
+  std::vector<SweepClaim> claims;
   int64_t eval_episodes = 0;  // SweepSpec::eval_episodes
 };
 
@@ -36,8 +37,8 @@ SweepFile read_sweep_json(const std::string& sweep_dir);
 // Writes SWEEP/sweep.json (temporary file, then rename).
 void write_sweep_json(const std::string& sweep_dir, const SweepFile& sweep);
 
-// The folder's runs after adding `added`: the old runs, then the new ones; figures, name and
-// scale from `added`. A run already in the folder with other settings (preset, seed, scenario,
+// The folder's runs after adding `added`: the old runs, then the new ones; figures, claims, name
+// and scale from `added`. A run already in the folder with other settings (preset, seed, scenario,
 // overrides, t_max) is a ConfigError naming the run and both values: a run folder is one run.
 SweepFile merge_sweep(const SweepFile& existing, const SweepFile& added);
 

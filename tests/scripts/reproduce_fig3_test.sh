@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # scripts/reproduce_fig3.sh (`areq sweep run --sweep fig3`) at --scale smoke: runs finish and are
-# marked DONE; the panels and summary.md are drawn; a second call skips them; a run whose last
+# marked DONE; the panels, summary.md and claims.md are drawn; a second call skips them; a run whose last
 # checkpoint and DONE marker are gone (as if killed after its first checkpoint) resumes from the
 # checkpoint it has and ends with one metrics row per evaluation.
 # Usage: reproduce_fig3_test.sh SOURCE_DIR BUILD_DIR
@@ -30,6 +30,11 @@ grep -q '"(b) UTD (smoke)"' "$out/fig3b_utd.gp" || fail "panel b has no title"
 grep -q 'areq_wo_re_utd1 (1 run)' "$out/fig3b_utd.gp" || fail "panel b lacks the UTD-1 run"
 grep -q '^| areq | 1 | 800 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
 grep -q '^| areq_wo_re_utd1 | 1 | 1600 |' "$out/summary.md" || fail "summary lacks the UTD-1 run"
+# The paper's five claim checks, one seed each: none can tell; the ensemble claim reads the
+# UTD-1 run at areq's 800 env steps, not at its own end.
+[ "$(grep -c '^  [1-5]\. cannot tell: ' "$out/first.txt")" = 5 ] || fail "claims: $(cat "$out/first.txt")"
+grep -qF "first evaluation at or after 800 env steps" "$out/claims.md" || fail "claims.md: $(cat "$out/claims.md")"
+grep -q '^| areq_wo_re_utd1 | 1 of 1 | ' "$out/claims.md" || fail "claims.md lacks the UTD-1 run"
 
 "${sweep[@]}" >"$out/second.txt"
 [ "$(grep -c '^done already' "$out/second.txt")" = 2 ] || fail "second call re-ran: $(cat "$out/second.txt")"

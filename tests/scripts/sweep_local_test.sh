@@ -14,7 +14,7 @@ cd "$tmp"
 
 # train --config P --seed S --out DIR --set t_max=N ... | train --resume DIR: one metrics row and
 # checkpoint per 400 env steps (0.1 s each); SIGINT/SIGTERM/SIGUSR1 -> checkpoint, exit 75;
-# FAKE_FAIL_SEED=S makes seed S fail with exit 74.
+# FAKE_FAIL_SEED=S makes seed S fail with exit 74. Test success is 0.5, for areq_vdn 0.8S.
 fake="$tmp/fake_areq"
 cat >"$fake" <<'FAKE'
 #!/bin/bash
@@ -50,12 +50,14 @@ else
   echo "0,0,0" >>"$out/metrics.csv"
   t=0
 fi
+success=0.5
+[ "$preset" = areq_vdn ] && success="0.8$seed"
 stop=0
 trap 'stop=1' INT TERM USR1
 while [ "$t" -lt "$tmax" ]; do
   sleep 0.1
   t=$((t + 400))
-  echo "$t,0.5,1.5" >>"$out/metrics.csv"
+  echo "$t,$success,1.5" >>"$out/metrics.csv"
   mkdir -p "$out/checkpoints/$t"
   echo '{}' >"$out/checkpoints/$t/trainer_state.json"
   if [ "$stop" = 1 ]; then echo "areq: stopped at t_env $t"; exit 75; fi
@@ -94,6 +96,26 @@ out3="$tmp/s3"
   --out "$out3" --areq "$fake" >"$tmp/grid.txt" || fail "grid sweep: $(cat "$tmp/grid.txt")"
 grep -q '^| areq__env.size-12 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
 grep -q '^| areq__env.size-16 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
+
+# A sweep file with claims: claims.md holds each claim's values and verdict (docs/cluster.md
+# "Claims"): areq_vdn's 0.80 / 0.81 / 0.82 lie above qplex's three 0.5 (p = 1/20), and
+# qplex's spread (none) is not above areq_vdn's.
+cat >"$tmp/claims.yaml" <<'YAML'
+presets: [areq_vdn, qplex]
+seeds: 3
+set: {t_max: 800}
+claims:
+  - {claim: "VDN beats QPLEX", higher: areq_vdn, than: [qplex]}
+  - {claim: "VDN is steadier", steadier: areq_vdn, than: [qplex]}
+YAML
+out4="$tmp/s4"
+"$areq" sweep run --sweep "$tmp/claims.yaml" --jobs 2 --out "$out4" --areq "$fake" \
+  >"$tmp/claims.txt" || fail "claims sweep: $(cat "$tmp/claims.txt")"
+grep -q '^  1\. holds: VDN beats QPLEX$' "$tmp/claims.txt" || fail "claims: $(cat "$tmp/claims.txt")"
+grep -q '^  2\. does not hold: VDN is steadier$' "$tmp/claims.txt" || fail "claims: $(cat "$tmp/claims.txt")"
+grep -qF '| areq_vdn | 3 of 3 | 0.800 / 0.810 / 0.820 | 0.810 ± 0.010 |' "$out4/claims.md" ||
+  fail "claims.md: $(cat "$out4/claims.md")"
+grep -qF 'p = 0.050' "$out4/claims.md" || fail "claims.md: $(cat "$out4/claims.md")"
 
 # Run again: finished runs skipped, failed ones not retried.
 code=0

@@ -133,6 +133,16 @@ TEST(SweepSpec, Fig3FileAtEachScale) {
   EXPECT_EQ(quick.eval_episodes, 0);
   EXPECT_EQ(smoke.eval_episodes, 0);
   EXPECT_EQ(eval_file_name(512), "eval_512.csv");
+  // The paper's claims (§6.1, §6.2), the UTD-1 runs compared at the env steps areq ends at.
+  ASSERT_EQ(paper.claims.size(), 5u);
+  EXPECT_EQ(paper.claims[0].kind, "higher");
+  EXPECT_EQ(paper.claims[0].preset, "areq");
+  EXPECT_EQ(paper.claims[0].than, (std::vector<std::string>{"areq_wo_atten"}));
+  EXPECT_EQ(paper.claims[1].kind, "steadier");
+  EXPECT_EQ(paper.claims[2].than, (std::vector<std::string>{"areq_wo_re", "areq_wo_re_utd1"}));
+  EXPECT_TRUE(paper.claims[2].same_steps);
+  EXPECT_FALSE(paper.claims[0].same_steps);
+  EXPECT_EQ(paper.claims[3].than, (std::vector<std::string>{"qplex", "areq_vdn"}));
 }
 
 TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
@@ -168,6 +178,23 @@ TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
                 .find("file = a/b.png is invalid"),
             std::string::npos);
   EXPECT_NE(err("presets: [areq\n").find(f.string() + ":"), std::string::npos);
+  EXPECT_NE(err("presets: [areq, qplex]\nclaims:\n  - {claim: x, higher: areq, than: [vdn]}\n")
+                .find("claims[0].than = vdn is not a run group of the sweep: expected one of "
+                      "[areq, qplex]"),
+            std::string::npos);
+  EXPECT_NE(err("presets: [areq, qplex]\nclaims:\n"
+                "  - {claim: x, higher: areq, steadier: areq, than: [qplex]}\n")
+                .find("claims[0]: needs claim, than, and one of higher or steadier"),
+            std::string::npos);
+  EXPECT_NE(err("presets: [areq, qplex]\nclaims:\n  - {claim: x, higher: areq, than: [qplex], "
+                "same_steps: 3}\n")
+                .find("same_steps"),
+            std::string::npos);
+  // A grid sweep's groups: PRESET__KEY-VALUE.
+  test::write_text(f,
+                   "presets: [areq, qplex]\nclaims:\n"
+                   "  - {claim: x, steadier: areq__env.size-12, than: [qplex__env.size-12]}\n");
+  EXPECT_EQ(load_sweep_file(f.string(), "").claims.at(0).preset, "areq__env.size-12");
   EXPECT_NE(
       error_of([] { find_sweep_file("no_such_sweep"); }).find("unknown sweep 'no_such_sweep'"),
       std::string::npos);

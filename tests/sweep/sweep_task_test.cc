@@ -378,6 +378,7 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
   a.runs = {r};
   a.figures = {{"f.png", "(a) {scale}", {"areq"}, {{"areq", "AREQ"}}}};
   a.eval_episodes = 512;
+  a.claims = {{"areq beats qplex", "higher", "areq", {"qplex", "areq_vdn"}, true}};
   const SweepFile back = parse_sweep_json(sweep_json_text(a), "x");
   EXPECT_EQ(sweep_json_text(back), sweep_json_text(a));
   EXPECT_EQ(back.eval_episodes, 512);
@@ -385,6 +386,11 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
   nlohmann::json old = nlohmann::json::parse(sweep_json_text(a));
   old.erase("eval_episodes");
   EXPECT_EQ(parse_sweep_json(old.dump(), "old").eval_episodes, 0);
+  ASSERT_EQ(back.claims.size(), 1u);
+  EXPECT_EQ(back.claims[0].than, (std::vector<std::string>{"qplex", "areq_vdn"}));
+  EXPECT_TRUE(back.claims[0].same_steps);
+  old.erase("claims");  // and one written before claims existed has none
+  EXPECT_TRUE(parse_sweep_json(old.dump(), "old").claims.empty());
   EXPECT_EQ(back.figures[0].labels[0].second, "AREQ");
 
   SweepFile more = a;

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iomanip>
+#include <sstream>
 
 #include "config/scenario_loader.h"
 #include "sweep/claims.h"
@@ -55,6 +57,48 @@ GroupValues group_values(const SweepFile& sweep, const std::vector<RunMetrics>& 
     g.values.push_back(value);
   }
   return g;
+}
+
+// A grid sweep's summary as a table of grid points (rows) by presets (columns), each cell the
+// final test success, mean ± std over the finished runs (population std, as summary.md), e.g.
+// map_size.yaml's size × observation table. Empty when the sweep has no grid.
+std::string grid_table_markdown(const SweepFile& sweep, const std::vector<PresetSummary>& rows) {
+  std::vector<std::string> presets, points;
+  auto add_once = [](std::vector<std::string>& list, const std::string& x) {
+    if (std::find(list.begin(), list.end(), x) == list.end()) list.push_back(x);
+  };
+  std::vector<std::pair<std::string, std::string>> preset_point_of_group;
+  for (const SweepRun& r : sweep.runs) {
+    const std::string group = run_name_without_seed(r.name), preset = preset_name(r);
+    if (group.size() <= preset.size() + 2) continue;  // no grid point
+    add_once(presets, preset);
+    add_once(points, group.substr(preset.size() + 2));
+  }
+  if (points.empty()) return "";
+  std::ostringstream md;
+  md << "\n## Final test success by grid point\n\n| grid point |";
+  for (const std::string& p : presets) md << " " << p << " |";
+  md << "\n| --- |";
+  for (size_t i = 0; i < presets.size(); ++i) md << " --- |";
+  md << "\n";
+  for (const std::string& point : points) {
+    md << "| " << point << " |";
+    for (const std::string& preset : presets) {
+      const std::string group = preset + "__" + point;
+      std::string cell = "—";
+      for (const PresetSummary& row : rows) {
+        if (row.preset != group) continue;
+        std::ostringstream c;
+        c << std::fixed << std::setprecision(3) << row.success_mean;
+        if (row.runs > 1) c << " ± " << row.success_std;
+        c << " (" << row.runs << (row.runs == 1 ? " run)" : " runs)");
+        cell = c.str();
+      }
+      md << " " << cell << " |";
+    }
+    md << "\n";
+  }
+  return md.str();
 }
 
 }  // namespace
@@ -112,7 +156,8 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
                                            : read_run(d));
     runs.back().preset = run_name_without_seed(d);
   }
-  const std::string table = summary_markdown(summarize_runs(runs, 0.9), 0.9);
+  const std::vector<PresetSummary> rows = summarize_runs(runs, 0.9);
+  const std::string table = summary_markdown(rows, 0.9) + grid_table_markdown(sweep, rows);
   const fs::path path = fs::path(sweep_dir) / "summary.md";
   write_file_atomically(path.string(), table);
   out << "summary: " << path.string() << "\n" << table << std::flush;

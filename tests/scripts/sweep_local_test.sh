@@ -92,10 +92,14 @@ code=0
 
 # A grid: one summary row per preset and grid point, not one per preset.
 out3="$tmp/s3"
-"$areq" sweep run --presets areq --grid "env.size=[12, 16]" --set t_max=800 --jobs 2 \
+"$areq" sweep run --presets areq,areq_vdn --grid "env.size=[12, 16]" --set t_max=800 --jobs 2 \
   --out "$out3" --areq "$fake" >"$tmp/grid.txt" || fail "grid sweep: $(cat "$tmp/grid.txt")"
 grep -q '^| areq__env.size-12 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
 grep -q '^| areq__env.size-16 | 1 | 800 |' "$out3/summary.md" || fail "grid: $(cat "$out3/summary.md")"
+# ... and a table of grid points by presets (areq's runs end at 0.5, areq_vdn's seed 0 at 0.80).
+grep -q '^| grid point | areq | areq_vdn |$' "$out3/summary.md" || fail "grid table: $(cat "$out3/summary.md")"
+grep -q '^| env.size-12 | 0.500 (1 run) | 0.800 (1 run) |$' "$out3/summary.md" || fail "grid table: $(cat "$out3/summary.md")"
+grep -q '^| env.size-16 | 0.500 (1 run) | 0.800 (1 run) |$' "$out3/summary.md" || fail "grid table: $(cat "$out3/summary.md")"
 
 # A sweep file with claims: claims.md holds each claim's values and verdict (docs/cluster.md
 # "Claims"): areq_vdn's 0.80 / 0.81 / 0.82 lie above qplex's three 0.5 (p = 1/20), and

@@ -668,8 +668,9 @@ TEST(TrainerStopSuccess, TrainingEndsAtTheFirstEvaluationThatReachesIt) {
   ASSERT_EQ(stopped.rows.size(), first + 1);
   for (size_t r = 0; r <= first; ++r)
     for (size_t c = 0; c < full.header.size(); ++c)
-      if (!timing_column(full.header[c]))
+      if (!timing_column(full.header[c])) {
         EXPECT_EQ(stopped.rows[r][c], full.rows[r][c]) << "row " << r << " " << full.header[c];
+      }
   const int64_t t_stop = static_cast<int64_t>(stopped.value(first, "t_env"));
   EXPECT_LT(t_stop, 1200);
   EXPECT_EQ(checkpoint_steps(stopped_dir).back(), t_stop);

@@ -12,6 +12,16 @@
 
 namespace areq {
 
+namespace {
+// The optimizer's options from the config, at construction and again after a checkpoint's load.
+torch::optim::AdamOptions adam_options(const RunConfig& c) {
+  return torch::optim::AdamOptions(c.lr).eps(c.optim_eps);
+}
+torch::optim::RMSpropOptions rmsprop_options(const RunConfig& c) {
+  return torch::optim::RMSpropOptions(c.lr).alpha(c.optim_alpha).eps(c.optim_eps);
+}
+}  // namespace
+
 AgentNetOptions agent_net_options(const RunConfig& c, const EnvSpec& s) {
   AgentNetOptions o;
   o.kind = c.agent;
@@ -66,14 +76,10 @@ QLearner::QLearner(const RunConfig& config, const EnvSpec& spec, const torch::De
   for (auto& p : mixer_->parameters()) params_.push_back(p);
   for (auto& p : target_agent_->parameters()) p.set_requires_grad(false);
   for (auto& p : target_mixer_->parameters()) p.set_requires_grad(false);
-  if (config.optimizer == "adam") {
-    optimizer_ = std::make_unique<torch::optim::Adam>(
-        params_, torch::optim::AdamOptions(config.lr).eps(config.optim_eps));
-  } else {
-    optimizer_ = std::make_unique<torch::optim::RMSprop>(
-        params_,
-        torch::optim::RMSpropOptions(config.lr).alpha(config.optim_alpha).eps(config.optim_eps));
-  }
+  if (config.optimizer == "adam")
+    optimizer_ = std::make_unique<torch::optim::Adam>(params_, adam_options(config));
+  else
+    optimizer_ = std::make_unique<torch::optim::RMSprop>(params_, rmsprop_options(config));
 }
 
 torch::Tensor QLearner::draw_subsets() {
@@ -352,6 +358,14 @@ void QLearner::load(const std::string& dir) {
   load_module(*target_mixer_, "target_mixer.pt");
   load_archive(file("optimizer.pt"), device_,
                [&](torch::serialize::InputArchive& a) { optimizer_->load(a); });
+  // LibTorch 2.x's archive also restores each group's options (lr, eps), 1.13's keeps the
+  // constructed ones: the run's config sets them, so that both read the same run.
+  for (auto& group : optimizer_->param_groups()) {
+    if (config_.optimizer == "adam")
+      static_cast<torch::optim::AdamOptions&>(group.options()) = adam_options(config_);
+    else
+      static_cast<torch::optim::RMSpropOptions&>(group.options()) = rmsprop_options(config_);
+  }
   torch::Tensor words;
   load_archive(file("learner_state.pt"), torch::Device(torch::kCPU),
                [&](torch::serialize::InputArchive& a) { a.read("learner", words); });

@@ -630,6 +630,42 @@ TEST(QLearnerCheckpoint, SaveThenLoadRestoresNetworksOptimizerAndCounters) {
   fs::remove_all(dir);
 }
 
+// The run's config sets the optimizer's options on load, not the checkpoint (LibTorch 2.x's
+// optimizer archive also restores lr and eps, 1.13's does not): after loading the same
+// checkpoint, an Adam step at lr 0.5 moves every parameter 500x as far as one at lr 0.001 (the
+// moments, the step count and the gradients are the same).
+TEST(QLearnerCheckpoint, TheConfigsLearningRateWinsOverTheCheckpoints) {
+  const RunConfig slow = small_config("areq", {"lr=0.001"});
+  const RunConfig fast = small_config("areq", {"lr=0.5"});
+  torch::manual_seed(101);
+  const EpisodeBatch batch = random_batch(make_spec(slow.env), {3, 2});
+  auto a = make_learner(slow, 12);
+  a->train(batch);
+  const fs::path dir = fs::path(::testing::TempDir()) / "areq_qlearner_lr";
+  fs::remove_all(dir);
+  a->save(dir.string());
+  auto b = make_learner(fast, 13);
+  b->load(dir.string());
+  std::vector<std::pair<std::string, torch::Tensor>> before;
+  for (const auto& [name, p] : all_params(*a))
+    if (name.rfind("target_", 0) != 0) before.emplace_back(name, p.detach().clone());
+  a->train(batch);
+  b->train(batch);
+  const auto after_slow = all_params(*a), after_fast = all_params(*b);
+  int64_t moved = 0;
+  for (size_t i = 0; i < before.size(); ++i) {  // all_params lists the online networks first
+    ASSERT_EQ(after_slow[i].first, before[i].first);
+    const torch::Tensor d_slow = after_slow[i].second - before[i].second;
+    const torch::Tensor d_fast = after_fast[i].second - before[i].second;
+    const torch::Tensor big = d_slow.abs() > 1e-6;  // above float rounding of the parameter
+    moved += big.sum().item<int64_t>();
+    EXPECT_TRUE(torch::allclose(d_fast.masked_select(big), 500 * d_slow.masked_select(big), 1e-2))
+        << before[i].first;
+  }
+  EXPECT_GT(moved, 100);
+  fs::remove_all(dir);
+}
+
 // The NaN guard (DESIGN §8): a batch whose reward is NaN makes the loss NaN; with nan_policy
 // stop the update throws DivergedError naming the update, with skip_update it is dropped; either
 // way no parameter, no Adam moment and no counter moves (the next finite update is the same as

@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 seconds="${1:-45}"
 shift || true
 targets=("$@")
-[ ${#targets[@]} -gt 0 ] || targets=(scenario map_file episode_record checkpoint_meta)
+[ ${#targets[@]} -gt 0 ] || targets=(scenario map_file episode_record checkpoint_meta sweep_file)
 [[ "$seconds" =~ ^[0-9]+$ ]] || { echo "fuzz.sh: SECONDS must be an integer, not '$seconds'" >&2; exit 2; }
 
 CC=clang CXX=clang++ cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \

@@ -3,12 +3,12 @@
 
 #include <algorithm>
 #include <cmath>
-#include <iomanip>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
 
 #include "common/seed_stats.h"
+#include "viz/run_summary.h"
 
 namespace areq {
 
@@ -16,18 +16,13 @@ namespace {
 
 constexpr double kSignificance = 0.05;
 
-std::string fixed(double x, int digits = 3) {
-  std::ostringstream s;
-  s << std::fixed << std::setprecision(digits) << x;
-  return s.str();
-}
-
 std::string runs_text(int n) { return std::to_string(n) + (n == 1 ? " run" : " runs"); }
 
 Comparison compare_higher(const GroupValues& a, const GroupValues& b) {
   Comparison c{b.group, Verdict::kCannotTell, ""};
   const double mean_a = mean_of(a.values), mean_b = mean_of(b.values);
-  const std::string means = a.group + " " + fixed(mean_a) + " against " + fixed(mean_b);
+  const std::string means =
+      a.group + " " + decimal_text(mean_a, 3) + " against " + decimal_text(mean_b, 3);
   if (mean_a <= mean_b) {
     c.verdict = Verdict::kDoesNotHold;
     c.reason = "mean " + means + ": not above";
@@ -38,16 +33,17 @@ Comparison compare_higher(const GroupValues& a, const GroupValues& b) {
   const int na = static_cast<int>(a.values.size()), nb = static_cast<int>(b.values.size());
   if (min_a <= max_b) {
     c.reason = "mean " + means + ", but the runs overlap (lowest of " + a.group + " " +
-               fixed(min_a) + ", highest of " + b.group + " " + fixed(max_b) + ")";
+               decimal_text(min_a, 3) + ", highest of " + b.group + " " + decimal_text(max_b, 3) +
+               ")";
     return c;
   }
   const double p = separation_p_value(na, nb);
   c.reason = "mean " + means + "; every run above every run of " + b.group +
-             " (one-sided exact rank test, p = " + fixed(p) + ")";
+             " (one-sided exact rank test, p = " + decimal_text(p, 3) + ")";
   if (p <= kSignificance)
     c.verdict = Verdict::kHolds;
   else
-    c.reason += ", more than " + fixed(kSignificance, 2) + " with " + std::to_string(na) +
+    c.reason += ", more than " + decimal_text(kSignificance, 2) + " with " + std::to_string(na) +
                 " against " + std::to_string(nb) + " runs";
   return c;
 }
@@ -55,8 +51,8 @@ Comparison compare_higher(const GroupValues& a, const GroupValues& b) {
 Comparison compare_steadier(const GroupValues& a, const GroupValues& b) {
   Comparison c{b.group, Verdict::kCannotTell, ""};
   const double var_a = sample_variance(a.values), var_b = sample_variance(b.values);
-  const std::string stds =
-      "std " + a.group + " " + fixed(std::sqrt(var_a)) + " against " + fixed(std::sqrt(var_b));
+  const std::string stds = "std " + a.group + " " + decimal_text(std::sqrt(var_a), 3) +
+                           " against " + decimal_text(std::sqrt(var_b), 3);
   if (var_b <= var_a) {
     c.verdict = Verdict::kDoesNotHold;
     c.reason = stds + ": not below";
@@ -66,9 +62,9 @@ Comparison compare_steadier(const GroupValues& a, const GroupValues& b) {
   const double d_a = static_cast<double>(a.values.size() - 1);
   const double critical = f_quantile(1 - kSignificance, d_b, d_a);
   const double ratio = var_a > 0 ? var_b / var_a : std::numeric_limits<double>::infinity();
-  const std::string ratio_text = std::isinf(ratio) ? "infinite" : fixed(ratio, 1);
-  c.reason = stds + "; variance ratio " + ratio_text + ", F(" + fixed(d_b, 0) + ", " +
-             fixed(d_a, 0) + ") 0.95 quantile " + fixed(critical, 1);
+  const std::string ratio_text = std::isinf(ratio) ? "infinite" : decimal_text(ratio, 1);
+  c.reason = stds + "; variance ratio " + ratio_text + ", F(" + decimal_text(d_b, 0) + ", " +
+             decimal_text(d_a, 0) + ") 0.95 quantile " + decimal_text(critical, 1);
   if (ratio > critical)
     c.verdict = Verdict::kHolds;
   else
@@ -167,12 +163,13 @@ std::string claims_markdown(const std::vector<ClaimResult>& results, const std::
        << ".\n\n| group | finished | values | mean ± std |\n| --- | --- | --- | --- |\n";
     for (const GroupValues& g : r.groups) {
       std::string values;
-      for (size_t k = 0; k < g.values.size(); ++k) values += (k ? " / " : "") + fixed(g.values[k]);
+      for (size_t k = 0; k < g.values.size(); ++k)
+        values += (k ? " / " : "") + decimal_text(g.values[k], 3);
       md << "| " << g.group << " | " << g.finished_runs << " of " << g.expected_runs << " | "
          << (values.empty() ? "—" : values) << " | "
-         << (g.values.empty()
-                 ? "—"
-                 : fixed(mean_of(g.values)) + " ± " + fixed(std::sqrt(sample_variance(g.values))))
+         << (g.values.empty() ? "—"
+                              : decimal_text(mean_of(g.values), 3) + " ± " +
+                                    decimal_text(std::sqrt(sample_variance(g.values)), 3))
          << " |\n";
     }
     md << "\n";

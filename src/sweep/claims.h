@@ -31,10 +31,10 @@ double success_at(const RunMetrics& run, int64_t at_t_env);
 // The values of one run group.
 struct GroupValues {
   std::string group;
-  int expected_runs = 0;               // the sweep's runs of the group
-  int finished_runs = 0;               // those finished
-  std::vector<std::string> run_names;  // the finished runs that have a value (an evaluation at
-  std::vector<double> values;          // or after at_t_env), and their test success
+  int expected_runs = 0;       // the sweep's runs of the group
+  int finished_runs = 0;       // those finished
+  std::vector<double> values;  // the test success of the finished runs that have an evaluation
+                               // at or after at_t_env
 };
 
 struct Comparison {

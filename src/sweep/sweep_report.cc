@@ -6,7 +6,6 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 
 #include "config/scenario_loader.h"
@@ -53,7 +52,6 @@ GroupValues group_values(const SweepFile& sweep, const std::vector<RunMetrics>& 
     ++g.finished_runs;
     const double value = success_at(run, at_t_env);
     if (std::isnan(value)) continue;
-    g.run_names.push_back(fs::path(run.dir).filename().string());
     g.values.push_back(value);
   }
   return g;
@@ -67,7 +65,6 @@ std::string grid_table_markdown(const SweepFile& sweep, const std::vector<Preset
   auto add_once = [](std::vector<std::string>& list, const std::string& x) {
     if (std::find(list.begin(), list.end(), x) == list.end()) list.push_back(x);
   };
-  std::vector<std::pair<std::string, std::string>> preset_point_of_group;
   for (const SweepRun& r : sweep.runs) {
     const std::string group = run_name_without_seed(r.name), preset = preset_name(r);
     if (group.size() <= preset.size() + 2) continue;  // no grid point
@@ -88,11 +85,9 @@ std::string grid_table_markdown(const SweepFile& sweep, const std::vector<Preset
       std::string cell = "—";
       for (const PresetSummary& row : rows) {
         if (row.preset != group) continue;
-        std::ostringstream c;
-        c << std::fixed << std::setprecision(3) << row.success_mean;
-        if (row.runs > 1) c << " ± " << row.success_std;
-        c << " (" << row.runs << (row.runs == 1 ? " run)" : " runs)");
-        cell = c.str();
+        cell = decimal_text(row.success_mean, 3) +
+               (row.runs > 1 ? " ± " + decimal_text(row.success_std, 3) : "") + " (" +
+               std::to_string(row.runs) + (row.runs == 1 ? " run)" : " runs)");
       }
       md << " " << cell << " |";
     }

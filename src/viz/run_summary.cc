@@ -86,21 +86,25 @@ RunFinal final_values(const RunMetrics& run, double threshold) {
   return f;
 }
 
-std::string fixed(double v, int digits) {
+}  // namespace
+
+std::string decimal_text(double v, int digits) {
   char buf[64];
   std::snprintf(buf, sizeof(buf), "%.*f", digits, v);
   return buf;
 }
 
+namespace {
+
 std::string minutes(double seconds) {
-  return seconds >= 0 ? fixed(seconds / 60.0, 1) + " min" : std::string("—");
+  return seconds >= 0 ? decimal_text(seconds / 60.0, 1) + " min" : std::string("—");
 }
 
 // "0.752 ± 0.025 (512 episodes)", with "k of n runs" when not every run has a final_eval.json.
 std::string final_eval_cell(const PresetSummary& p) {
   if (p.final_eval_runs == 0) return "—";
-  std::string cell =
-      fixed(p.final_eval_success_mean, 3) + " ± " + fixed(p.final_eval_success_std, 3);
+  std::string cell = decimal_text(p.final_eval_success_mean, 3) + " ± " +
+                     decimal_text(p.final_eval_success_std, 3);
   std::string notes = p.final_eval_episodes > 0
                           ? std::to_string(p.final_eval_episodes) + " episodes"
                           : std::string("episode counts differ");
@@ -158,17 +162,18 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
 
 std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold) {
   std::ostringstream s;
-  const std::string th = fixed(threshold, 2);
+  const std::string th = decimal_text(threshold, 2);
   s << "| preset | runs | final t_env | test success (final) | goals found (final) | "
     << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time to first "
     << th << " (mean) | wall time (mean) | test success, final_eval.json |\n"
     << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const PresetSummary& p : rows) {
-    s << "| " << p.preset << " | " << p.runs << " | " << fixed(p.final_t_env_mean, 0) << " | "
-      << fixed(p.success_mean, 3) << " ± " << fixed(p.success_std, 3) << " | "
-      << fixed(p.goals_mean, 2) << " ± " << fixed(p.goals_std, 2) << " | " << p.reached << "/"
-      << p.runs << " | " << (p.reached > 0 ? fixed(p.first_reach_mean, 0) : std::string("—"))
-      << " | " << minutes(p.wall_to_reach_mean_s) << " | " << minutes(p.wall_time_mean_s) << " | "
+    s << "| " << p.preset << " | " << p.runs << " | " << decimal_text(p.final_t_env_mean, 0)
+      << " | " << decimal_text(p.success_mean, 3) << " ± " << decimal_text(p.success_std, 3)
+      << " | " << decimal_text(p.goals_mean, 2) << " ± " << decimal_text(p.goals_std, 2) << " | "
+      << p.reached << "/" << p.runs << " | "
+      << (p.reached > 0 ? decimal_text(p.first_reach_mean, 0) : std::string("—")) << " | "
+      << minutes(p.wall_to_reach_mean_s) << " | " << minutes(p.wall_time_mean_s) << " | "
       << final_eval_cell(p) << " |\n";
   }
   return s.str();

@@ -39,6 +39,8 @@ struct PresetSummary {
 std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, double threshold);
 
 std::string summary_markdown(const std::vector<PresetSummary>& rows, double threshold);
+// A number with `digits` decimals, as the summary tables print them ("0.953").
+std::string decimal_text(double v, int digits);
 std::string summary_json_lines(const std::vector<PresetSummary>& rows, double threshold);
 
 }  // namespace areq

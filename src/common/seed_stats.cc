@@ -38,28 +38,21 @@ namespace {
 // The continued fraction of I_x(a, b) for x < (a + 1) / (a + b + 2).
 double beta_continued_fraction(double x, double a, double b) {
   const double tiny = 1e-300;
-  double c = 1, d = 1 - (a + b) * x / (a + 1);
-  if (std::fabs(d) < tiny) d = tiny;
-  d = 1 / d;
+  auto not_zero = [&](double v) { return std::fabs(v) < tiny ? tiny : v; };
+  double c = 1, d = 1 / not_zero(1 - (a + b) * x / (a + 1));
   double h = d;
+  // One term of the fraction: updates c and d, returns the factor it multiplies h by.
+  auto lentz_step = [&](double num) {
+    d = 1 / not_zero(1 + num * d);
+    c = not_zero(1 + num / c);
+    return d * c;
+  };
   for (int m = 1; m <= 500; ++m) {
     const double m2 = 2.0 * m;
     // Even step: d_{2m} = m (b - m) x / ((a + 2m - 1)(a + 2m)).
-    double num = m * (b - m) * x / ((a + m2 - 1) * (a + m2));
-    d = 1 + num * d;
-    c = 1 + num / c;
-    if (std::fabs(d) < tiny) d = tiny;
-    if (std::fabs(c) < tiny) c = tiny;
-    d = 1 / d;
-    h *= d * c;
+    h *= lentz_step(m * (b - m) * x / ((a + m2 - 1) * (a + m2)));
     // Odd step: d_{2m+1} = -(a + m)(a + b + m) x / ((a + 2m)(a + 2m + 1)).
-    num = -(a + m) * (a + b + m) * x / ((a + m2) * (a + m2 + 1));
-    d = 1 + num * d;
-    c = 1 + num / c;
-    if (std::fabs(d) < tiny) d = tiny;
-    if (std::fabs(c) < tiny) c = tiny;
-    d = 1 / d;
-    const double step = d * c;
+    const double step = lentz_step(-(a + m) * (a + b + m) * x / ((a + m2) * (a + m2 + 1)));
     h *= step;
     if (std::fabs(step - 1) < 1e-15) break;
   }

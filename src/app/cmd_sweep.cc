@@ -124,7 +124,15 @@ SweepSpec build_spec(const SweepArgs& a) {
     }
     if (values.empty() || values.front().empty())
       throw ConfigError("--grid " + g + ": expected KEY=[value, value, ...]");
-    spec.grid.emplace_back(key, values);
+    // A key of the file's grid takes the command's values (one axis per key); a new key adds
+    // an axis.
+    bool replaced = false;
+    for (auto& axis : spec.grid)
+      if (axis.first == key) {
+        axis.second = values;
+        replaced = true;
+      }
+    if (!replaced) spec.grid.emplace_back(key, values);
   }
   return spec;
 }

@@ -101,6 +101,12 @@ grep -q '^| grid point | areq | areq_vdn |$' "$out3/summary.md" || fail "grid ta
 grep -q '^| env.size-12 | 0.500 (1 run) | 0.800 (1 run) |$' "$out3/summary.md" || fail "grid table: $(cat "$out3/summary.md")"
 grep -q '^| env.size-16 | 0.500 (1 run) | 0.800 (1 run) |$' "$out3/summary.md" || fail "grid table: $(cat "$out3/summary.md")"
 
+# --grid on a key of the file's grid replaces that axis: one run, size 16, not a second axis.
+"$areq" sweep plan --sweep map_size --scale smoke --presets areq_tdl --seeds 1 \
+  --grid "env.size=[16]" --out "$tmp/s4" >"$tmp/narrow.txt" || fail "narrowed grid: $(cat "$tmp/narrow.txt")"
+grep -q '^1 runs ' "$tmp/narrow.txt" || fail "narrowed grid: $(cat "$tmp/narrow.txt")"
+grep -q '/areq_tdl__env.size-16__seed0 ' "$tmp/narrow.txt" || fail "narrowed grid: $(cat "$tmp/narrow.txt")"
+
 # A sweep file with claims: claims.md holds each claim's values and verdict (docs/cluster.md
 # "Claims"): areq_vdn's 0.80 / 0.81 / 0.82 lie above qplex's three 0.5 (p = 1/20), and
 # qplex's spread (none) is not above areq_vdn's.

@@ -111,6 +111,7 @@ add_library(areq_sweep STATIC
   src/sweep/sweep_task.cc
   src/sweep/claims.cc
   src/sweep/sweep_report.cc
+  src/sweep/sweep_archive.cc
   src/sweep/backends.cc)
 target_link_libraries(areq_sweep PUBLIC areq_config areq_viz nlohmann_json::nlohmann_json
                                  PRIVATE yaml-cpp areq_options)

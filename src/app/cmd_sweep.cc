@@ -14,6 +14,7 @@
 #include "env/strings.h"
 #include "sweep/backends.h"
 #include "sweep/run_folder.h"
+#include "sweep/sweep_archive.h"
 #include "sweep/sweep_report.h"
 #include "sweep/sweep_spec.h"
 #include "sweep/sweep_store.h"
@@ -337,6 +338,16 @@ int run_status(const SweepArgs& a) {
   return 0;
 }
 
+int run_archive(const SweepArgs& a) {
+  const ArchiveResult r = archive_sweep(a.dir, a.out);
+  for (const std::string& name : r.archived) std::cout << "archived: " << name << "\n";
+  for (const std::string& name : r.incomplete)
+    std::cout << "left out (not complete): " << name << "\n";
+  std::cout << r.archived.size() << " of " << r.archived.size() + r.incomplete.size()
+            << " runs archived in " << a.out << std::endl;
+  return 0;
+}
+
 int run_task_command(const SweepArgs& a) {
   const std::string out = absolute(a.dir);
   TaskOptions t;
@@ -413,12 +424,17 @@ Command add_sweep_command(CLI::App& app) {
   CLI::App* report = sweep->add_subcommand(
       "report", "Draw the sweep's figures, summary.md and claims.md from its runs");
   report->add_option("dir", a->dir, "Sweep folder")->required();
-  return [a, plan, run, status, task, report] {
+  CLI::App* archive = sweep->add_subcommand(
+      "archive", "Copy what the report needs of each complete run (no checkpoints) to --out");
+  archive->add_option("dir", a->dir, "Sweep folder")->required();
+  archive->add_option("--out", a->out, "Archive folder (a sweep folder of its own)")->required();
+  return [a, plan, run, status, task, report, archive] {
     if (plan->parsed()) return run_plan_or_run(*a, false);
     if (run->parsed()) return run_plan_or_run(*a, true);
     if (status->parsed()) return run_status(*a);
     if (task->parsed()) return run_task_command(*a);
     if (report->parsed()) return write_report(a->dir, std::cout);
+    if (archive->parsed()) return run_archive(*a);
     return 2;
   };
 }

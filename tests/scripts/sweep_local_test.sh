@@ -127,6 +127,19 @@ grep -qF '| areq_vdn | 3 of 3 | 0.800 / 0.810 / 0.820 | 0.810 ± 0.010 |' "$out4
   fail "claims.md: $(cat "$out4/claims.md")"
 grep -qF 'p = 0.050' "$out4/claims.md" || fail "claims.md: $(cat "$out4/claims.md")"
 
+# An archive (docs/cluster.md "Archiving") holds no checkpoints, reports the same verdicts, and
+# a sweep run into it trains nothing.
+"$areq" sweep archive "$out4" --out "$tmp/a4" >"$tmp/archive.txt" || fail "archive: $(cat "$tmp/archive.txt")"
+grep -q "^6 of 6 runs archived in $tmp/a4\$" "$tmp/archive.txt" || fail "archive: $(cat "$tmp/archive.txt")"
+[ -z "$(find "$tmp/a4" -name checkpoints)" ] || fail "the archive holds checkpoints"
+"$areq" sweep report "$tmp/a4" >"$tmp/archive_report.txt" || fail "report of the archive"
+grep -q '^  1\. holds: VDN beats QPLEX$' "$tmp/archive_report.txt" || fail "archive report: $(cat "$tmp/archive_report.txt")"
+cmp -s "$out4/claims.md" "$tmp/a4/claims.md" || fail "claims.md differs: $(diff "$out4/claims.md" "$tmp/a4/claims.md")"
+"$areq" sweep run --sweep "$tmp/claims.yaml" --jobs 2 --out "$tmp/a4" --areq "$fake" >"$tmp/a4run.txt" ||
+  fail "sweep run into the archive: $(cat "$tmp/a4run.txt")"
+[ "$(grep -c '^done already: ' "$tmp/a4run.txt")" = 6 ] || fail "archive run: $(cat "$tmp/a4run.txt")"
+! grep -q '^start: ' "$tmp/a4run.txt" || fail "archive run trained: $(cat "$tmp/a4run.txt")"
+
 # Run again: finished runs skipped, failed ones not retried.
 code=0
 "${sweep[@]}" >"$tmp/second.txt" || code=$?

@@ -60,6 +60,11 @@ areq_test_binary(sweep_tests sweep areq_sweep)
 add_test(NAME sweep_local_backend
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/sweep_local_test.sh $<TARGET_FILE:areq>)
 set_tests_properties(sweep_local_backend PROPERTIES LABELS sweep TIMEOUT 120)
+# The sweep archives under docs/data/ (sweep archive): done, reportable, final figures consistent.
+add_test(NAME sweep_archives
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/archives_test.sh $<TARGET_FILE:areq>
+                 ${CMAKE_SOURCE_DIR})
+set_tests_properties(sweep_archives PROPERTIES LABELS sweep TIMEOUT 120)
 if(NOT AREQ_ENV_ONLY)
   areq_test_binary(learn_tests learn areq_run)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.

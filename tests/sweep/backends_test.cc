@@ -98,10 +98,7 @@ TEST(SlurmScript, JobIdsAndQuoting) {
 struct ScriptRun : ::testing::Test {
   fs::path dir;
   void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("areq_slurm_script_" +
-           std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
+    dir = test::fresh_test_dir("areq_slurm_script_");
     fs::create_directories(dir / "bin");
     fs::create_directories(dir / "sweep" / "run_b");
     test::write_text(dir / "bin" / "scontrol",

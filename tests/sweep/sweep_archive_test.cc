@@ -21,10 +21,7 @@ struct ArchiveFixture : ::testing::Test {
   fs::path root, sweep_dir, dest;
   SweepFile sweep;
   void SetUp() override {
-    root = fs::temp_directory_path() /
-           ("areq_sweep_archive_" +
-            std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(root);
+    root = test::fresh_test_dir("areq_sweep_archive_");
     sweep_dir = root / "sweep";
     dest = root / "archive";
     fs::create_directories(sweep_dir);

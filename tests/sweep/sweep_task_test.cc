@@ -28,11 +28,7 @@ struct TaskFixture : ::testing::Test {
   fs::path dir;
   SweepRun run;
   void SetUp() override {
-    dir = fs::temp_directory_path() /
-          ("areq_sweep_task_" +
-           std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()));
-    fs::remove_all(dir);
-    fs::create_directories(dir);
+    dir = test::fresh_test_dir("areq_sweep_task_");
     run.name = "areq__seed0";
     run.preset = "areq";
     run.seed = 0;

@@ -310,6 +310,8 @@ int run_status(const SweepArgs& a) {
         if (t_max[i] > 0) line << "/" << t_max[i];
       }
       if (s.test_success >= 0) line << "  test success " << s.test_success;
+      if (s.eval_success >= 0)
+        line << ", " << s.eval_success << " on " << eval_episodes << " episodes";
     };
     switch (s.phase) {
       case RunPhase::kDone:

@@ -27,6 +27,15 @@ std::string first_line(const std::string& text) {
   return nl == std::string::npos ? text : text.substr(0, nl);
 }
 
+// The last non-empty test_success_rate of a metrics or eval_N.csv file (-1 when none).
+double last_test_success(const RunMetrics& m) {
+  if (m.rows.empty()) return -1;
+  const size_t col = m.column("test_success_rate");
+  for (auto row = m.rows.rbegin(); row != m.rows.rend(); ++row)
+    if (!std::isnan((*row)[col])) return (*row)[col];
+  return -1;
+}
+
 }  // namespace
 
 const char* phase_name(RunPhase phase) {
@@ -108,15 +117,8 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
   if (fs::exists(dir / "metrics.csv")) {
     try {
       const RunMetrics m = read_run(run_dir);
-      if (!m.rows.empty()) {
-        status.t_env = static_cast<int64_t>(m.rows.back()[m.column("t_env")]);
-        const size_t col = m.column("test_success_rate");
-        for (auto row = m.rows.rbegin(); row != m.rows.rend(); ++row)
-          if (!std::isnan((*row)[col])) {
-            status.test_success = (*row)[col];
-            break;
-          }
-      }
+      if (!m.rows.empty()) status.t_env = static_cast<int64_t>(m.rows.back()[m.column("t_env")]);
+      status.test_success = last_test_success(m);
     } catch (const std::exception& e) {
       status.detail = e.what();
     }
@@ -124,6 +126,13 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
   if (fs::exists(dir / kDoneMarker)) {
     if (run_complete(run_dir, eval_episodes)) {
       status.phase = RunPhase::kDone;
+      if (eval_episodes > 0) {
+        try {
+          status.eval_success = last_test_success(read_run(run_dir, eval_file_name(eval_episodes)));
+        } catch (const std::exception& e) {
+          status.detail = e.what();
+        }
+      }
       return status;
     }
     status.detail = "trained; the " + std::to_string(eval_episodes) +

@@ -34,8 +34,9 @@ const char* phase_name(RunPhase phase);  // "done", "running", "waiting", "faile
 
 struct RunStatus {
   RunPhase phase = RunPhase::kWaiting;
-  int64_t t_env = -1;             // the last metrics.csv row's t_env (-1: no row)
-  double test_success = -1;       // the last test_success_rate in metrics.csv (-1: none)
+  int64_t t_env = -1;        // the last metrics.csv row's t_env (-1: no row)
+  double test_success = -1;  // the last test_success_rate in metrics.csv (-1: none)
+  double eval_success = -1;  // done, with eval_episodes > 0: eval_N.csv's last test_success_rate
   int64_t checkpoint_t_env = -1;  // the newest complete checkpoint (-1: none)
   std::string where;              // running: "host H pid P" and the Slurm job when there is one
   std::string detail;             // failed: the FAILED marker's first line; else notes
@@ -52,7 +53,8 @@ struct RunningMarker {
 // Classifies RUN_DIR. A RUNNING marker counts when its host is `this_host` and `pid_alive(pid)`,
 // or when it names another host (which this machine cannot check); a marker of this host whose
 // process is gone is stale (the run is waiting). A folder that does not exist is waiting.
-// With eval_episodes > 0, a DONE run without its eval_N.csv is waiting ("evaluation pending").
+// With eval_episodes > 0, a DONE run without its eval_N.csv is waiting ("evaluation pending"),
+// and a done run's eval_success is the last row of that file (the final policy on N episodes).
 RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
                        const std::function<bool(int64_t)>& pid_alive, int64_t eval_episodes = 0);
 

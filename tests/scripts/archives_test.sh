@@ -3,7 +3,7 @@
 # "Archiving"): each is a sweep folder whose archived runs `sweep status` counts as done and from
 # which `sweep report` draws its summary, and each archived run's final figure (final_eval.json,
 # 512 test episodes of the last checkpoint) is the last row of its eval_512.csv, the same
-# checkpoint on the same episodes. Run on copies, so the source tree is not written.
+# checkpoint on the same episodes, and the figure `sweep status` shows for the run. Run on copies, so the source tree is not written.
 # Usage: archives_test.sh AREQ_BINARY SOURCE_DIR
 set -euo pipefail
 areq="$1"
@@ -17,6 +17,7 @@ for archive in "$root"/docs/data/*/; do
   [ -f "$archive/sweep.json" ] || fail "$archive has no sweep.json"
   name="$(basename "$archive")"
   cp -r "$archive" "$tmp/$name"
+  "$areq" sweep status "$tmp/$name" >"$tmp/status.txt"
   done_runs=0
   for run in "$tmp/$name"/*/; do
     [ -f "$run/DONE" ] || continue
@@ -31,9 +32,13 @@ for archive in "$root"/docs/data/*/; do
       fail "$name/$(basename "$run")/eval_512.csv: column 4 is not test_success_rate"
     [ "$final" = "$last" ] ||
       fail "$name/$(basename "$run"): final_eval.json $final, eval_512.csv's last row $last"
+    # status prints that figure (to 6 digits) on the run's line.
+    shown="$(grep "^$(basename "$run") " "$tmp/status.txt" | grep -o ', [0-9.]* on 512 episodes' |
+      grep -o '[0-9.]*' | head -n 1)"
+    awk -v a="$shown" -v b="$final" 'BEGIN { d = a - b; exit !(a != "" && d < 5e-6 && d > -5e-6) }' ||
+      fail "$name/$(basename "$run"): status shows '$shown' on 512 episodes, final_eval.json $final"
   done
   [ "$done_runs" -gt 0 ] || fail "$name holds no finished run"
-  "$areq" sweep status "$tmp/$name" >"$tmp/status.txt"
   grep -q " runs: $done_runs done, 0 running, " "$tmp/status.txt" ||
     fail "$name: status: $(tail -n 1 "$tmp/status.txt") ($done_runs finished run folders)"
   "$areq" sweep report "$tmp/$name" >"$tmp/report.txt" || fail "$name: report: $(cat "$tmp/report.txt")"

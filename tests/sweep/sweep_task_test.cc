@@ -317,6 +317,20 @@ TEST_F(StatusFixture, ClassifiesEachState) {
   EXPECT_EQ(s.phase, RunPhase::kDone);
   EXPECT_EQ(s.t_env, 600);
   EXPECT_DOUBLE_EQ(s.test_success, 0.5);  // the last row with a test value
+  EXPECT_EQ(s.eval_success, -1);          // no evaluation asked for
+
+  // With a sweep's evaluation: done once eval_512.csv is there, with its last row's success.
+  make("evaluated", kMetrics);
+  test::write_text(dir / "evaluated" / kDoneMarker, "12\n");
+  s = classify_run((dir / "evaluated").string(), "thishost", alive, 512);
+  EXPECT_EQ(s.phase, RunPhase::kWaiting);
+  EXPECT_NE(s.detail.find("evaluation of its checkpoints is pending"), std::string::npos);
+  test::write_text(dir / "evaluated" / "eval_512.csv",
+                   "t_env,test_episodes,test_success_rate\n400,512,0.375\n600,512,0.4375\n");
+  s = classify_run((dir / "evaluated").string(), "thishost", alive, 512);
+  EXPECT_EQ(s.phase, RunPhase::kDone);
+  EXPECT_DOUBLE_EQ(s.test_success, 0.5);
+  EXPECT_DOUBLE_EQ(s.eval_success, 0.4375);
 
   make("running", kMetrics);
   test::write_text(dir / "running" / kRunningMarker,

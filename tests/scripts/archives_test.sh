@@ -3,7 +3,8 @@
 # "Archiving"): each is a sweep folder whose archived runs `sweep status` counts as done and from
 # which `sweep report` draws its summary, and each archived run's final figure (final_eval.json,
 # 512 test episodes of the last checkpoint) is the last row of its eval_512.csv, the same
-# checkpoint on the same episodes, and the figure `sweep status` shows for the run. Run on copies, so the source tree is not written.
+# checkpoint on the same episodes, and the figure `sweep status` shows for the run. Run on
+# copies, so the source tree is not written.
 # Usage: archives_test.sh AREQ_BINARY SOURCE_DIR
 set -euo pipefail
 areq="$1"

@@ -4,6 +4,7 @@
 // from the run folders alone. Starts `areq train` processes; links no learner.
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <memory>
@@ -319,6 +320,11 @@ int run_status(const SweepArgs& a) {
         break;
       case RunPhase::kRunning:
         progress();
+        if (s.env_steps_per_s > 0 && t_max[i] > s.t_env) {
+          const double minutes = static_cast<double>(t_max[i] - s.t_env) / s.env_steps_per_s / 60;
+          line << "  ~" << static_cast<int64_t>(std::ceil(minutes)) << " min of training left at "
+               << static_cast<int64_t>(std::lround(s.env_steps_per_s)) << " env steps/s";
+        }
         line << "  (" << s.where << ")";
         break;
       case RunPhase::kWaiting:

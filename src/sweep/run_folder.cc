@@ -38,6 +38,19 @@ double last_test_success(const RunMetrics& m) {
 
 }  // namespace
 
+double recent_env_steps_per_s(const RunMetrics& m, size_t span) {
+  if (m.rows.size() < 2 || span == 0) return -1;
+  const auto wall = std::find(m.columns.begin(), m.columns.end(), "wall_time_s");
+  if (wall == m.columns.end()) return -1;
+  const size_t wall_col = static_cast<size_t>(wall - m.columns.begin());
+  const size_t t_col = m.column("t_env");
+  const std::vector<double>& last = m.rows.back();
+  const std::vector<double>& first = m.rows[m.rows.size() - 1 - std::min(span, m.rows.size() - 1)];
+  const double seconds = last[wall_col] - first[wall_col];
+  if (!(seconds > 0)) return -1;  // also NaN
+  return (last[t_col] - first[t_col]) / seconds;
+}
+
 const char* phase_name(RunPhase phase) {
   switch (phase) {
     case RunPhase::kDone:
@@ -119,6 +132,7 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
       const RunMetrics m = read_run(run_dir);
       if (!m.rows.empty()) status.t_env = static_cast<int64_t>(m.rows.back()[m.column("t_env")]);
       status.test_success = last_test_success(m);
+      status.env_steps_per_s = recent_env_steps_per_s(m);
     } catch (const std::exception& e) {
       status.detail = e.what();
     }

@@ -38,6 +38,7 @@ struct RunStatus {
   double test_success = -1;  // the last test_success_rate in metrics.csv (-1: none)
   double eval_success = -1;  // done, with eval_episodes > 0: eval_N.csv's last test_success_rate
   int64_t checkpoint_t_env = -1;  // the newest complete checkpoint (-1: none)
+  double env_steps_per_s = -1;    // metrics.csv's recent training rate (-1: unknown)
   std::string where;              // running: "host H pid P" and the Slurm job when there is one
   std::string detail;             // failed: the FAILED marker's first line; else notes
   std::string log;                // failed: the log path the marker names
@@ -61,6 +62,15 @@ RunStatus classify_run(const std::string& run_dir, const std::string& this_host,
 // Whether a run needs nothing more: DONE, and with eval_episodes > 0 its eval_N.csv written
 // (sweep_spec.h eval_file_name).
 bool run_complete(const std::string& run_dir, int64_t eval_episodes);
+
+struct RunMetrics;
+
+// The training rate at the end of a metrics.csv: env steps per second of `wall_time_s` between
+// the last row and the row `span` rows before it (or the first row). -1 when the file has no
+// wall_time_s column, fewer than two rows, an empty wall time in either row, or no wall time
+// between them. wall_time_s counts only time spent training (a resumed run goes on from its
+// checkpoint's), so the rate does not include the pauses between attempts.
+double recent_env_steps_per_s(const RunMetrics& m, size_t span = 10);
 
 // The newest complete checkpoint's t_env (checkpoints/T/ with trainer_state.json), or -1.
 int64_t newest_checkpoint(const std::string& run_dir);

@@ -83,6 +83,17 @@ grep -q '^4 runs: 2 done, 0 running, 0 waiting, 2 failed$' "$tmp/status1.txt" ||
 [ "$(head -c 4 "$out/curves.png" | tail -c 3)" = PNG ] || fail "no curves.png of the finished runs"
 grep -q '^| areq | 1 | 1600 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
 
+# A running run (a live RUNNING marker of this host: this shell's pid) shows the training time
+# left at its recent rate: (1600 - 400) env steps at 400 / 4 = 100 per second is 12 s, ~1 min.
+cp -r "$out" "$tmp/s1_running"
+live="$tmp/s1_running/areq__seed1"
+rm -f "$live/FAILED"
+printf 't_env,test_success_rate,wall_time_s\n0,0,0\n400,0.25,4\n' >"$live/metrics.csv"
+printf '{"host": "%s", "pid": %d}\n' "$(hostname -s)" $$ >"$live/RUNNING"
+"$areq" sweep status "$tmp/s1_running" >"$tmp/status_running.txt"
+grep -qF "areq__seed1   running  t_env 400/1600  test success 0.25  ~1 min of training left at 100 env steps/s  (host $(hostname -s) pid $$)" \
+  "$tmp/status_running.txt" || fail "status of a running run: $(cat "$tmp/status_running.txt")"
+
 # Other thread settings continue the same sweep (they do not define a run); any other
 # setting is another run.
 code=0

@@ -18,6 +18,7 @@
 #include "env/scenario.h"
 #include "sweep/run_folder.h"
 #include "sweep/sweep_store.h"
+#include "viz/run_metrics.h"
 
 namespace areq {
 namespace {
@@ -339,6 +340,13 @@ TEST_F(StatusFixture, ClassifiesEachState) {
   EXPECT_EQ(s.phase, RunPhase::kRunning);
   EXPECT_EQ(s.t_env, 600);
   EXPECT_EQ(s.where, "host thishost pid 4242, slurm job 9_3");
+  EXPECT_EQ(s.env_steps_per_s, -1);  // kMetrics has no wall_time_s
+
+  make("timed", "t_env,test_success_rate,wall_time_s\n0,0,0\n1000,,10\n3000,0.5,20\n");
+  test::write_text(dir / "timed" / kRunningMarker, "{\"host\": \"thishost\", \"pid\": 4242}");
+  s = status_of("timed", alive);
+  EXPECT_EQ(s.phase, RunPhase::kRunning);
+  EXPECT_DOUBLE_EQ(s.env_steps_per_s, 150.0);  // (3000 - 0) / (20 - 0): fewer rows than the span
 
   make("stale", "t_env,test_success_rate\n0,0.125\n");
   test::write_text(dir / "stale" / kRunningMarker, "{\"host\": \"thishost\", \"pid\": 17}");
@@ -367,6 +375,24 @@ TEST_F(StatusFixture, ClassifiesEachState) {
   EXPECT_EQ(s.phase, RunPhase::kWaiting);
   EXPECT_EQ(s.checkpoint_t_env, -1);
   EXPECT_EQ(s.t_env, -1);
+}
+
+TEST_F(StatusFixture, RecentRateSpansTheLastRows) {
+  make("r", "t_env,wall_time_s\n0,0\n1000,10\n3000,20\n5000,40\n");
+  const RunMetrics m = read_run((dir / "r").string());
+  EXPECT_DOUBLE_EQ(recent_env_steps_per_s(m, 1), 100.0);          // (5000 - 3000) / (40 - 20)
+  EXPECT_DOUBLE_EQ(recent_env_steps_per_s(m, 2), 4000.0 / 30.0);  // from the 1000 row
+  EXPECT_DOUBLE_EQ(recent_env_steps_per_s(m, 3), 125.0);          // from the first row
+  EXPECT_DOUBLE_EQ(recent_env_steps_per_s(m, 10), 125.0);         // the span is cut at the first
+
+  auto rate_of = [&](const std::string& name, const std::string& metrics) {
+    make(name, metrics);
+    return recent_env_steps_per_s(read_run((dir / name).string()));
+  };
+  EXPECT_EQ(rate_of("no_wall", "t_env,loss\n0,1\n100,2\n"), -1);
+  EXPECT_EQ(rate_of("one_row", "t_env,wall_time_s\n100,5\n"), -1);
+  EXPECT_EQ(rate_of("empty_wall", "t_env,wall_time_s\n0,0\n100,\n"), -1);
+  EXPECT_EQ(rate_of("no_time", "t_env,wall_time_s\n0,7\n100,7\n"), -1);
 }
 
 TEST(LastLine, SkipsBlankEnds) {

@@ -40,9 +40,8 @@ double last_test_success(const RunMetrics& m) {
 
 double recent_env_steps_per_s(const RunMetrics& m, size_t span) {
   if (m.rows.size() < 2 || span == 0) return -1;
-  const auto wall = std::find(m.columns.begin(), m.columns.end(), "wall_time_s");
-  if (wall == m.columns.end()) return -1;
-  const size_t wall_col = static_cast<size_t>(wall - m.columns.begin());
+  if (!m.has_column("wall_time_s")) return -1;
+  const size_t wall_col = m.column("wall_time_s");
   const size_t t_col = m.column("t_env");
   const std::vector<double>& last = m.rows.back();
   const std::vector<double>& first = m.rows[m.rows.size() - 1 - std::min(span, m.rows.size() - 1)];

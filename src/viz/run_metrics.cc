@@ -24,6 +24,12 @@ size_t RunMetrics::column(const std::string& name) const {
                               "'; the columns are: " + join(columns));
 }
 
+bool RunMetrics::has_column(const std::string& name) const {
+  for (const std::string& c : columns)
+    if (c == name) return true;
+  return false;
+}
+
 std::string run_preset(const std::string& dir) {
   const fs::path config = fs::path(dir) / "config.yaml";
   if (fs::exists(config)) {

@@ -19,6 +19,8 @@ struct RunMetrics {
 
   // Index of a column; throws std::invalid_argument naming the file and listing the columns.
   size_t column(const std::string& name) const;
+  // Whether the file has that column (an eval_N.csv has no wall_time_s, an older run fewer).
+  bool has_column(const std::string& name) const;
 };
 
 // The preset of a run folder: the `name` key of DIR/config.yaml when that file exists (an

@@ -38,23 +38,17 @@ void read_final_eval(const std::string& dir, RunFinal& f) {
   }
 }
 
-bool has_column(const RunMetrics& run, const std::string& name) {
-  for (const std::string& c : run.columns)
-    if (c == name) return true;
-  return false;
-}
-
 // The run's wall time at its end and at the first row at or after f.first_reach, from the
 // file's wall_time_s column; a file without one (`eval --csv`'s eval_N.csv) takes both from the
 // run's own metrics.csv, which logs every log_interval env steps.
 void read_wall_times(const RunMetrics& run, RunFinal& f) {
   RunMetrics own;
   const RunMetrics* timed = &run;
-  if (!has_column(run, "wall_time_s")) {
+  if (!run.has_column("wall_time_s")) {
     if (run.dir.empty() || !std::filesystem::exists(std::filesystem::path(run.dir) / "metrics.csv"))
       return;
     own = read_run(run.dir);
-    if (!has_column(own, "wall_time_s") || own.rows.empty()) return;
+    if (!own.has_column("wall_time_s") || own.rows.empty()) return;
     timed = &own;
   }
   const size_t t = timed->column("t_env"), w = timed->column("wall_time_s");

@@ -40,7 +40,7 @@ endif()
 add_library(areq_common STATIC src/common/errors.cc src/common/file_io.cc src/common/stop_signal.cc
                                src/common/seed_stats.cc)
 target_include_directories(areq_common PUBLIC src)
-target_link_libraries(areq_common PRIVATE areq_options)
+target_link_libraries(areq_common PUBLIC nlohmann_json::nlohmann_json PRIVATE areq_options)
 
 # env/: the GAP environment, plain C++17 (DESIGN §1-2).
 add_library(areq_env STATIC

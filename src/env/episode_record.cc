@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "common/file_io.h"
+#include "common/json_integer.h"
 
 namespace areq {
 
@@ -45,21 +46,7 @@ void EpisodeRecorder::set_last_q(const float* q, int n_agents, int n_actions) {
 namespace {
 
 // A JSON integer that fits an int, else invalid_argument naming `what` and the value as written.
-int checked_int(const json& v, const std::string& what) {
-  if (!v.is_number_integer() || (v.is_number_unsigned() && v.get<uint64_t>() > INT32_MAX) ||
-      (!v.is_number_unsigned() && (v.get<int64_t>() < INT32_MIN || v.get<int64_t>() > INT32_MAX)))
-    throw std::invalid_argument("'" + what + "' is " + v.dump().substr(0, 40) +
-                                ", expected an integer of at most 10 digits");
-  return static_cast<int>(v.get<int64_t>());
-}
-
-template <typename T>
-std::vector<T> checked_ints(const json& v, const std::string& what) {
-  if (!v.is_array()) throw std::invalid_argument("'" + what + "' must be an array of integers");
-  std::vector<T> out;
-  for (const json& x : v) out.push_back(static_cast<T>(checked_int(x, what)));
-  return out;
-}
+int checked_int(const json& v, const std::string& what) { return json_integer<int>(v, what); }
 
 // Bytes outside printable ASCII as \xNN, so that an error about a binary file is readable text
 // (and valid UTF-8 for Python's exceptions).
@@ -131,7 +118,7 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
     const json j = json::parse(line);
     if (!j.is_object()) throw std::invalid_argument("expected a JSON object");
     EpisodeRecord r;
-    r.seed = field(j, "seed").get<uint64_t>();
+    r.seed = json_integer<uint64_t>(field(j, "seed"), "seed");
     r.grid = field(j, "grid").get<std::vector<std::string>>();
     const int rows = checked_int(field(j, "rows"), "rows"),
               cols = checked_int(field(j, "cols"), "cols");
@@ -144,10 +131,10 @@ EpisodeRecord parse_json_line(const std::string& line, const std::string& where)
     r.goals = cells_from_json(field(j, "goals"), "goals");
     for (const json& s : field(j, "steps")) {
       StepRecord step;
-      step.actions = checked_ints<int32_t>(field(s, "actions"), "actions");
+      step.actions = json_integers<int32_t>(field(s, "actions"), "actions");
       step.agents = cells_from_json(field(s, "agents"), "steps[].agents");
-      step.collected = checked_ints<int>(field(s, "collected"), "collected");
-      step.collisions = checked_ints<int>(field(s, "collisions"), "collisions");
+      step.collected = json_integers<int>(field(s, "collected"), "collected");
+      step.collisions = json_integers<int>(field(s, "collisions"), "collisions");
       step.reward = field(s, "reward").get<double>();
       if (step.actions.size() != r.agents.size() || step.agents.size() != r.agents.size())
         throw std::invalid_argument("a step has " + std::to_string(step.actions.size()) +

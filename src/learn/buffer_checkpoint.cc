@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 #include <type_traits>
 
+#include "common/json_integer.h"
 #include "env/scenario.h"  // ConfigError
 
 namespace areq {
@@ -191,13 +192,13 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
   uint32_t crc = 0;
   try {
     h = nlohmann::json::parse(bytes.substr(magic, eol - magic));
-    ring.next = h.at("next").get<int64_t>();
-    ring.size = h.at("size").get<int64_t>();
-    ring.slots = h.at("slots").get<std::vector<int64_t>>();
-    ring.lengths = h.at("lengths").get<std::vector<int64_t>>();
-    body_size = h.at("body_bytes").get<size_t>();
-    crc = h.at("body_crc32").get<uint32_t>();
-  } catch (const nlohmann::json::exception& e) {
+    ring.next = json_integer<int64_t>(h.at("next"), "next");
+    ring.size = json_integer<int64_t>(h.at("size"), "size");
+    ring.slots = json_integers<int64_t>(h.at("slots"), "slots");
+    ring.lengths = json_integers<int64_t>(h.at("lengths"), "lengths");
+    body_size = json_integer<uint64_t>(h.at("body_bytes"), "body_bytes");
+    crc = json_integer<uint32_t>(h.at("body_crc32"), "body_crc32");
+  } catch (const std::exception& e) {  // nlohmann's errors and json_integer's
     throw ConfigError(path + ": buffer checkpoint header is damaged (" + std::string(e.what()) +
                       ")");
   }
@@ -226,7 +227,7 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
     std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
     const auto& spec = specs[k++];
     if (!spec.is_object() || spec.value("name", "") != f.name ||
-        spec.value("shape", std::vector<int64_t>{}) != shape)
+        spec.value("shape", nlohmann::json::array()) != nlohmann::json(shape))
       throw ConfigError(path + ": buffer checkpoint's " + f.name + " has shape " +
                         (spec.is_object() ? spec.value("shape", nlohmann::json::array()).dump()
                                           : std::string("?")) +

@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "common/json_integer.h"
 #include "sweep/sweep_spec.h"
 #include "viz/run_metrics.h"
 
@@ -113,7 +114,7 @@ bool read_running_marker(const std::string& run_dir, RunningMarker& out) {
   try {
     const nlohmann::json j = nlohmann::json::parse(read_text_or_empty(path));
     out.host = j.at("host").get<std::string>();
-    out.pid = j.at("pid").get<int64_t>();
+    out.pid = json_integer<int64_t>(j.at("pid"), "pid");
     out.slurm_job = j.value("slurm_job", "");
     return true;
   } catch (const std::exception&) {

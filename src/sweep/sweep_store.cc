@@ -1,6 +1,7 @@
 // SWEEP/sweep.json (see sweep_store.h; DESIGN §9).
 #include "sweep/sweep_store.h"
 #include "common/file_io.h"
+#include "common/json_integer.h"
 
 #include <filesystem>
 #include <fstream>
@@ -70,15 +71,17 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
     SweepFile s;
     s.name = j.at("name").get<std::string>();
     s.scale = j.at("scale").get<std::string>();
-    s.eval_episodes = j.value("eval_episodes", int64_t{0});  // absent in older sweep folders
+    s.eval_episodes = j.contains("eval_episodes")  // absent in older sweep folders
+                          ? json_integer<int64_t>(j.at("eval_episodes"), "eval_episodes", 0)
+                          : 0;
     for (const auto& r : j.at("runs")) {
       SweepRun run;
       run.name = r.at("name").get<std::string>();
       run.preset = r.at("preset").get<std::string>();
-      run.seed = r.at("seed").get<int64_t>();
+      run.seed = json_integer<int64_t>(r.at("seed"), "seed");
       run.scenario = r.at("scenario").get<std::string>();
       run.overrides = r.at("overrides").get<std::vector<std::string>>();
-      run.t_max = r.at("t_max").get<int64_t>();
+      run.t_max = json_integer<int64_t>(r.at("t_max"), "t_max");
       s.runs.push_back(run);
     }
     for (const auto& f : j.at("figures")) {
@@ -102,6 +105,8 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
       }
     return s;
   } catch (const nlohmann::json::exception& e) {
+    throw ConfigError(source + ": not a sweep description (" + e.what() + ")");
+  } catch (const std::invalid_argument& e) {  // json_integer: a number out of range
     throw ConfigError(source + ": not a sweep description (" + e.what() + ")");
   }
 }

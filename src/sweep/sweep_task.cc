@@ -1,6 +1,7 @@
 // One sweep task: start / resume / skip, run train, forward signals, record (see sweep_task.h).
 #include "sweep/sweep_task.h"
 #include "common/file_io.h"
+#include "common/json_integer.h"
 
 #include <fcntl.h>
 #include <signal.h>
@@ -159,7 +160,7 @@ std::vector<Attempt> read_attempts(const std::string& run_dir) {
       const nlohmann::json j = nlohmann::json::parse(line);
       Attempt a;
       a.action = j.at("action").get<std::string>();
-      a.exit_code = j.at("exit_code").get<int>();
+      a.exit_code = json_integer<int>(j.at("exit_code"), "exit_code");
       a.last_line = j.at("last_line").get<std::string>();
       a.seconds = j.value("seconds", 0.0);
       a.host = j.value("host", "");

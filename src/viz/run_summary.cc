@@ -9,6 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
+#include "common/json_integer.h"
 #include "viz/curves.h"
 
 namespace areq {
@@ -27,10 +28,10 @@ void read_final_eval(const std::string& dir, RunFinal& f) {
   try {
     std::ifstream in(path);
     const nlohmann::json j = nlohmann::json::parse(in);
-    f.eval_episodes = j.at("episodes").get<int>();
+    f.eval_episodes = json_integer<int>(j.at("episodes"), "episodes", 0);
     f.eval_success = j.at("test_success_rate").get<double>();
     f.eval_goals = j.at("test_goals_found_mean").get<double>();
-  } catch (const nlohmann::json::exception& e) {
+  } catch (const std::exception& e) {  // nlohmann's errors and json_integer's
     throw std::invalid_argument(path.string() +
                                 ": not a final evaluation (expected episodes, test_success_rate, "
                                 "test_goals_found_mean): " +

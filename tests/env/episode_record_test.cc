@@ -192,7 +192,19 @@ TEST(EpisodeRecord, MalformedLinesNameWhereAndWhat) {
   EXPECT_TRUE(
       contains(msg(R"({"seed":1,"rows":3567587328,"cols":2,"grid":[".."],"agents":[],"goals":[],)"
                    R"("steps":[],"terminated":false})"),
-               "'rows' is 3567587328, expected an integer of at most 10 digits"));
+               "'rows' is 3567587328, expected an integer in [-2147483648, 2147483647]"));
+  // A float where an integer belongs is refused, not cast: a cast of 1e300 to an integer is
+  // undefined behaviour, and 2.5 would be truncated silently.
+  for (const char* seed : {"1e300", "-1.5e19", "2.5", "-1"})
+    EXPECT_TRUE(contains(msg(std::string(R"({"seed":)") + seed +
+                             R"(,"rows":1,"cols":2,"grid":[".."],"agents":[],"goals":[],)"
+                             R"("steps":[],"terminated":false})"),
+                         "'seed' is "))
+        << seed;
+  EXPECT_TRUE(contains(msg(one_step.substr(0, one_step.find(R"("actions":[0])")) +
+                           R"("actions":[1e300],"agents":[[0,0]],"collected":[],)"
+                           R"("collisions":[],"reward":-1}]})"),
+                       "'actions' is 1e+300"));
   EXPECT_TRUE(contains(
       msg(R"({"seed":1,"rows":1,"cols":2,"grid":[".."],"agents":[[0,99999999999]],"goals":[],)"
           R"("steps":[],"terminated":false})"),

@@ -459,6 +459,17 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
   threads_and_more.runs[0].overrides.push_back("lr=0.001");
   EXPECT_THROW(merge_sweep(a, threads_and_more), ConfigError);
   EXPECT_THROW(parse_sweep_json("{\"name\": 1}", "s.json"), ConfigError);
+  // A damaged number is named, not cast (a float cast out of an integer's range is undefined).
+  nlohmann::json damaged = nlohmann::json::parse(sweep_json_text(a));
+  damaged["runs"][0]["seed"] = 1e300;
+  try {
+    parse_sweep_json(damaged.dump(), "s.json");
+    FAIL() << "a seed of 1e300 was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("s.json: not a sweep description ('seed' is 1e+300"),
+              std::string::npos)
+        << e.what();
+  }
   EXPECT_THROW(find_run(a, "qplex__seed0"), ConfigError);
 }
 

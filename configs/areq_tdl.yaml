@@ -1,7 +1,7 @@
 # AREQ with TD(lambda) targets (not in the paper): the `areq` preset with pymarl2's lambda-returns,
 # lambda = 0.6, through the AREQ bootstrap value (docs/training.md), and a gradient-norm clip
 # that does not bind. The best setting measured here with the paper's observation:
-# docs/results.md; docs/findings.md, sections "Targets and TD(...)" and "Gradient clipping".
+# docs/results.md; docs/findings.md, sections "Targets and TD(λ)" and "Gradient clipping".
 name: areq_tdl
 agent: attention
 ensemble_size: 4

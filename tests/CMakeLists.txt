@@ -66,7 +66,7 @@ add_test(NAME sweep_archives
                  ${CMAKE_SOURCE_DIR})
 set_tests_properties(sweep_archives PROPERTIES LABELS sweep TIMEOUT 120)
 if(NOT AREQ_ENV_ONLY)
-  areq_test_binary(learn_tests learn areq_run)
+  areq_test_binary(learn_tests learn areq_run areq_learner_bench)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.
   add_test(NAME reproduce_fig3_smoke
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/scripts/reproduce_fig3_test.sh

@@ -1,6 +1,6 @@
-# Where the paper's observation suffices (docs/results.md, "Map size"): the best setting with
-# the paper's observation (areq_tdl) and with move hints added (areq_hints) on the default
-# scenario (4 agents, 10 goals) at map sizes 20 (the default), 16 and 12, 2 seeds each.
+# Where the paper's observation suffices (docs/results.md, the section of that name): the best
+# setting with the paper's observation (areq_tdl) and with move hints added (areq_hints) on the
+# default scenario (4 agents, 10 goals) at map sizes 20 (the default), 16 and 12, 2 seeds each.
 # Run:  build/areq sweep run --sweep map_size --scale paper [--backend slurm ...]
 name: map_size
 presets: [areq_hints, areq_tdl]

@@ -1,6 +1,7 @@
 // `areq bench checkpoint` (DESIGN §8).
 #include "bench/checkpoint_bench.h"
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -46,20 +47,28 @@ int run_checkpoint_bench(const CheckpointBenchOptions& opt, std::ostream& out) {
       opt.dir.empty() ? fs::temp_directory_path() / "areq_bench_checkpoint" : fs::path(opt.dir);
   fs::create_directories(dir);
   QLearner learner(config, spec, run_device(config), config.seed);
+  EpisodeBuffer buffer(spec, config.buffer_size);
+  EpisodeRunner runner(config.env, 64, config.env_threads, train_seed(config));
+  Rng rng(config.seed);
+  int64_t steps = 0;
+  const auto fill_to = [&](int n) {
+    while (buffer.size() < n)
+      for (const EpisodeStats& e : runner.run_round(learner, 1.0, rng, &buffer, nullptr))
+        steps += e.length;
+  };
+
+  // The networks as a training run saves them: after one update, so that the optimizer holds
+  // Adam's two moments per parameter (before any step it holds none, and the file is ~half).
+  fill_to(opt.episodes.empty() ? 1 : opt.episodes.front());
+  learner.train(buffer.sample(std::min<int64_t>(config.batch_size, buffer.size()), rng));
   const fs::path nets = dir / "networks";
   fs::remove_all(nets);
   const double nets_save_s = seconds_of([&] { learner.save(nets.string()); });
   const double nets_load_s = seconds_of([&] { learner.load(nets.string()); });
   const uint64_t nets_bytes = folder_bytes(nets);
 
-  EpisodeBuffer buffer(spec, config.buffer_size);
-  EpisodeRunner runner(config.env, 64, config.env_threads, train_seed(config));
-  Rng rng(config.seed);
-  int64_t steps = 0;
   for (int n : opt.episodes) {
-    while (buffer.size() < n)
-      for (const EpisodeStats& e : runner.run_round(learner, 1.0, rng, &buffer, nullptr))
-        steps += e.length;
+    fill_to(n);
     const fs::path path = dir / "buffer.bin";
     const double save_s = seconds_of([&] { buffer.save(path.string()); });
     const uint64_t bytes = fs::file_size(path);

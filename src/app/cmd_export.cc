@@ -5,6 +5,7 @@
 // models_test.sh checks that the folder reproduces.
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <nlohmann/json.hpp>
 
 #include "app/commands.h"
@@ -77,7 +78,8 @@ Command add_export_command(CLI::App& app) {
       "export", "A run's policy as a small folder for eval and replay (e.g. models/NAME)");
   sub->add_option("--run", opt->run, "Run folder")->required();
   sub->add_option("--out", opt->out, "The new folder")->required();
-  sub->add_option("--checkpoint", opt->checkpoint, "t_env of the checkpoint (default: the last)");
+  sub->add_option("--checkpoint", opt->checkpoint, "t_env of the checkpoint (default: the last)")
+      ->check(CLI::Range(0LL, std::numeric_limits<long long>::max()));
   sub->add_option("--episodes", opt->episodes, "Test episodes of the figure recorded in model.json")
       ->capture_default_str();
   return [opt] { return run_export(*opt); };

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -173,7 +174,8 @@ Command add_plan_command(CLI::App& app) {
   sub->add_option("--scenario", opt->scenario, "Scenario name or YAML file (overrides the preset)");
   sub->add_option("--set", opt->overrides, "Override a scenario key: key=value (repeatable)");
   sub->add_option("--seed", opt->seed,
-                  "Run seed whose test episodes are played (default: the config's seed, 0)");
+                  "Run seed whose test episodes are played (default: the config's seed, 0)")
+      ->check(CLI::Range(0LL, std::numeric_limits<long long>::max()));
   sub->add_option("--episodes", opt->episodes,
                   "Test episodes 0..N-1 (default: the config's test_nepisode, 32)")
       ->check(CLI::Range(1, 100000000));

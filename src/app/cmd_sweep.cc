@@ -7,6 +7,7 @@
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <limits>
 #include <memory>
 #include <sstream>
 
@@ -88,7 +89,9 @@ SweepSpec build_spec(const SweepArgs& a) {
     spec.presets = a.presets;
     spec.seeds = {0};
   }
-  if (a.seeds < 0) throw ConfigError("--seeds " + std::to_string(a.seeds) + ": expected >= 1");
+  if (a.seeds < 0 || a.seeds > kMaxSweepSeeds)
+    throw ConfigError("--seeds " + std::to_string(a.seeds) + ": expected a count in [1, " +
+                      std::to_string(kMaxSweepSeeds) + "]");
   if (a.seeds > 0) {
     spec.seeds.clear();
     for (int s = 0; s < a.seeds; ++s) spec.seeds.push_back(s);
@@ -320,7 +323,8 @@ int run_status(const SweepArgs& a) {
         break;
       case RunPhase::kRunning:
         progress();
-        if (s.env_steps_per_s > 0 && t_max[i] > s.t_env) {
+        if (s.env_steps_per_s > 0 && t_max[i] > s.t_env &&
+            static_cast<double>(t_max[i] - s.t_env) / s.env_steps_per_s / 60 < 1e9) {
           const double minutes = static_cast<double>(t_max[i] - s.t_env) / s.env_steps_per_s / 60;
           line << "  ~" << static_cast<int64_t>(std::ceil(minutes)) << " min of training left at "
                << static_cast<int64_t>(std::lround(s.env_steps_per_s)) << " env steps/s";
@@ -388,7 +392,8 @@ void add_spec_options(CLI::App* sub, SweepArgs& a) {
       ->capture_default_str();
   sub->add_option("--areq", a.areq,
                   "The areq binary that runs `train` (default: this one, /proc/self/exe)");
-  sub->add_option("--jobs", a.jobs, "local: runs at once (default: the number of cores)");
+  sub->add_option("--jobs", a.jobs, "local: runs at once (default: the number of cores)")
+      ->check(CLI::Range(1, 1024));  // run_local's kMaxJobs
   sub->add_option("--partition", a.slurm.partition, "slurm: --partition of each task");
   sub->add_option("--time", a.slurm.time, "slurm: --time of each task (e.g. 24:00:00)");
   sub->add_option("--mem", a.slurm.mem, "slurm: --mem of each task (e.g. 8G)");

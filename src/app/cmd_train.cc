@@ -184,7 +184,8 @@ Command add_train_command(CLI::App& app) {
   sub->add_option("--scenario", opt->scenario, "Scenario name or YAML file (overrides the preset)");
   sub->add_option("--set", opt->overrides,
                   "Override a key: key=value, env.KEY=VALUE for scenario keys (repeatable)");
-  sub->add_option("--seed", opt->seed, "Run seed (overrides the config)");
+  sub->add_option("--seed", opt->seed, "Run seed (overrides the config)")
+      ->check(CLI::Range(0LL, std::numeric_limits<long long>::max()));
   sub->add_option("--out", opt->out, "Run folder (default results/<name>__seed<k>__<time>)");
   sub->add_option("--resume", opt->resume,
                   "Continue the run in this folder from its last checkpoint (with --set t_max=N: "

@@ -4,6 +4,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <functional>
 #include <iostream>
@@ -349,10 +350,10 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
     fail(key, value, "one of " + join(allowed, " | "));
   };
   auto positive = [&](const std::string& key, double value) {
-    if (!(value > 0)) {
+    if (!(value > 0) || std::isinf(value)) {  // inf parses as a number, and NaN fails > 0
       std::ostringstream v;
       v << value;
-      fail(key, v.str(), "a positive number");
+      fail(key, v.str(), "a positive finite number");
     }
   };
   one_of("device", c.device, {"cpu", "cuda"});
@@ -378,6 +379,8 @@ void validate_run_config(const RunConfig& c, const std::string& src) {
   if (!(c.gamma >= 0 && c.gamma <= 1)) fail("gamma", std::to_string(c.gamma), "a number in [0, 1]");
   if (!(c.td_lambda >= 0 && c.td_lambda <= 1))
     fail("td_lambda", std::to_string(c.td_lambda), "a number in [0, 1]");
+  if (!(c.optim_alpha >= 0 && c.optim_alpha < 1))  // RMSprop's smoothing constant
+    fail("optim_alpha", std::to_string(c.optim_alpha), "a number in [0, 1)");
   positive("lr", c.lr);
   positive("optim_eps", c.optim_eps);
   positive("grad_norm_clip", c.grad_norm_clip);

@@ -61,7 +61,9 @@ uint64_t yaml_uint(const YAML::Node& v, const std::string& source, const std::st
     char* end = nullptr;
     errno = 0;
     const unsigned long long value = std::strtoull(text.c_str(), &end, 10);
-    if (!text.empty() && text[0] != '-' && *end == '\0' && errno == 0) return value;
+    // strtoull skips leading space and negates a '-' (" -1" would wrap to 2^64 - 1): digits only.
+    if (!text.empty() && text[0] >= '0' && text[0] <= '9' && *end == '\0' && errno == 0)
+      return value;
   }
   bad(source, key, v, "a non-negative integer");
 }

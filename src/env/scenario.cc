@@ -33,6 +33,11 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
   require(c.fov >= 3 && c.fov % 2 == 1, src, "fov", c.fov, "an odd integer >= 3");
   require(c.fov <= 63, src, "fov", c.fov, "at most 63");
   require(c.max_local_goals >= 1, src, "max_local_goals", c.max_local_goals, "an integer >= 1");
+  // Bounds that keep every buffer size (EnvSpec's int products) far inside int's range.
+  require(c.max_local_goals <= 4096, src, "max_local_goals", c.max_local_goals, "at most 4096");
+  require(c.n_goals <= 1000000, src, "n_goals", c.n_goals, "at most 1000000");
+  require(static_cast<long>(c.n_agents) * c.n_goals <= (1L << 24), src, "n_agents * n_goals",
+          static_cast<long>(c.n_agents) * c.n_goals, "at most 16777216 (the state's size)");
   if (c.goal_dist_unit != "diagonal" && c.goal_dist_unit != "view_radius")
     throw ConfigError(src + ": goal_dist_unit = '" + c.goal_dist_unit +
                       "' is invalid: expected diagonal or view_radius");
@@ -43,6 +48,7 @@ void validate_scenario(const ScenarioConfig& c, const std::string& src) {
     throw ConfigError(src + ": move_hints_paths = '" + c.move_hints_paths +
                       "' is invalid: expected map or view");
   require(c.episode_limit >= 1, src, "episode_limit", c.episode_limit, "an integer >= 1");
+  require(c.episode_limit <= 100000, src, "episode_limit", c.episode_limit, "at most 100000");
   require(std::isfinite(c.reward_step), src, "reward_step", c.reward_step, "a finite number");
   require(std::isfinite(c.reward_goal), src, "reward_goal", c.reward_goal, "a finite number");
   require(std::isfinite(c.reward_collision), src, "reward_collision", c.reward_collision,

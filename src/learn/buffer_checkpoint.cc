@@ -153,6 +153,27 @@ uint32_t crc_of(const std::string& bytes) {
       crc32_z(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()));
 }
 
+// What sampling and the learner index with, checked for each committed episode (a file with a
+// recomputed CRC can hold anything): the filled mask is 1 on its real steps, terminated is 0/1,
+// and every action is one of the kNumActions.
+void check_episodes(const EpisodeBatch& data, const BufferRing& ring, const std::string& path) {
+  for (size_t i = 0; i < ring.slots.size(); ++i) {
+    const int64_t slot = ring.slots[i], length = ring.lengths[i];
+    const torch::Tensor actions = data.actions[slot].narrow(0, 0, length);
+    const torch::Tensor terminated = data.terminated[slot];
+    std::string bad;
+    if (!data.filled[slot].narrow(0, 0, length).eq(1).all().item<bool>())
+      bad = "its filled mask is not 1 on its " + std::to_string(length) + " steps";
+    else if (!terminated.eq(0).logical_or(terminated.eq(1)).all().item<bool>())
+      bad = "terminated holds values other than 0 and 1";
+    else if (!actions.ge(0).logical_and(actions.lt(kNumActions)).all().item<bool>())
+      bad = "an action is outside [0, " + std::to_string(kNumActions) + ")";
+    if (!bad.empty())
+      throw ConfigError(path + ": buffer checkpoint is damaged (the episode in slot " +
+                        std::to_string(slot) + ": " + bad + ")");
+  }
+}
+
 }  // namespace
 
 std::string encode_buffer(const EpisodeBatch& data, const BufferRing& ring) {
@@ -213,7 +234,20 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
                         std::to_string(ring.slots[i]) + ", length " +
                         std::to_string(ring.lengths[i]) + " in a buffer of " + std::to_string(C) +
                         " episodes of at most " + std::to_string(T) + " steps)");
-  if (body_size > (size_t(1) << 40)) throw ConfigError(path + ": buffer checkpoint is damaged");
+  // The most the body can hold for these slots (every column a raw word): checked before the
+  // inflate allocates body_bytes, which the CRC does not cover.
+  uint64_t body_max = 0;
+  for (const auto& f : EpisodeBatch::fields()) {
+    const torch::Tensor& x = data.*f.member;
+    const uint64_t cols = static_cast<uint64_t>(x.numel() / (x.size(0) * x.size(1)));
+    uint64_t rows = 0;
+    for (size_t i = 0; i < ring.slots.size(); ++i) rows += real_steps(ring, i, f.per_observation);
+    body_max += cols + rows * cols * x.element_size();
+  }
+  if (body_size > body_max)
+    throw ConfigError(path + ": buffer checkpoint is damaged ('body_bytes' is " +
+                      std::to_string(body_size) + ", expected at most " + std::to_string(body_max) +
+                      " for its " + std::to_string(ring.size) + " episodes)");
   const std::string body = inflate_bytes(bytes.substr(eol + 1), body_size, path);
   if (crc_of(body) != crc) throw ConfigError(path + ": buffer checkpoint is damaged (CRC-32)");
 
@@ -239,6 +273,7 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
       decode_field<int64_t>(x, ring, f.per_observation, body, at, path);
   }
   if (at != body.size()) throw ConfigError(path + ": buffer checkpoint has trailing bytes");
+  check_episodes(data, ring, path);
   return ring;
 }
 

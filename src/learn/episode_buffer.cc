@@ -2,6 +2,7 @@
 #include "learn/episode_buffer.h"
 
 #include "common/file_io.h"
+#include "env/scenario.h"  // ConfigError
 #include "learn/buffer_checkpoint.h"
 
 #include <algorithm>
@@ -162,21 +163,42 @@ void EpisodeBuffer::load(const std::string& path) {
 }
 
 void EpisodeBuffer::load_torch_archive(const std::string& path) {
-  torch::serialize::InputArchive archive;
-  archive.load_from(path);
-  auto read = [&](const char* key, torch::Tensor& dst) {
-    torch::Tensor x;
-    archive.read(key, x);
-    TORCH_CHECK(x.sizes() == dst.sizes(), "buffer checkpoint ", path, ": ", key, " has shape ",
-                x.sizes(), ", expected ", dst.sizes());
-    dst.copy_(x);
+  const auto damaged = [&](const std::string& what) {
+    return ConfigError(path + ": buffer checkpoint is damaged (" + what + ")");
   };
-  for (const auto& f : EpisodeBatch::fields()) read(f.name, data_.*f.member);
+  torch::serialize::InputArchive archive;
   torch::Tensor counters, committed;
-  archive.read("counters", counters);
-  archive.read("committed", committed);
-  next_ = counters[0].item<int64_t>();
-  size_ = counters[1].item<int64_t>();
+  try {
+    archive.load_from(path);
+    auto read = [&](const char* key, torch::Tensor& dst) {
+      torch::Tensor x;
+      archive.read(key, x);
+      TORCH_CHECK(x.sizes() == dst.sizes(), key, " has shape ", x.sizes(), ", expected ",
+                  dst.sizes());
+      dst.copy_(x);
+    };
+    for (const auto& f : EpisodeBatch::fields()) read(f.name, data_.*f.member);
+    archive.read("counters", counters);
+    archive.read("committed", committed);
+    counters = counters.to(torch::kCPU, torch::kLong).flatten();
+    committed = committed.to(torch::kCPU, torch::kLong).flatten();
+  } catch (const c10::Error& e) {
+    throw damaged(e.what_without_backtrace());
+  }
+  // The counters index the ring: check them against it before they are used.
+  if (counters.numel() != 2 || committed.numel() != capacity_)
+    throw damaged("counters has " + std::to_string(counters.numel()) + " values, committed " +
+                  std::to_string(committed.numel()) + "; expected 2 and " +
+                  std::to_string(capacity_));
+  const int64_t next = counters[0].item<int64_t>(), size = counters[1].item<int64_t>();
+  int64_t filled = 0;
+  for (int64_t s = 0; s < capacity_; ++s) filled += committed[s].item<int64_t>() != 0;
+  if (next < 0 || next >= capacity_ || size != filled)
+    throw damaged("next slot " + std::to_string(next) + " and size " + std::to_string(size) +
+                  ", expected a slot in [0, " + std::to_string(capacity_) + ") and the " +
+                  std::to_string(filled) + " committed slots");
+  next_ = next;
+  size_ = size;
   for (int64_t s = 0; s < capacity_; ++s) committed_[s] = committed[s].item<int64_t>() != 0;
 }
 

@@ -317,8 +317,10 @@ class PyEnvPool {
     return a;
   }
 
-  // Checks the actions' type and shape; an int32 C-contiguous array is used in place, any other
-  // integer array is converted into actions_. Values are range-checked by EnvPool::step.
+  // Checks the actions' type and shape; the caller's own int32 C-contiguous array is used in
+  // place (the caller keeps it alive through the step), anything else (another integer type, a
+  // list, an object whose __array__ makes a new array) is copied into actions_: a temporary
+  // made here dies when this returns. Values are range-checked by EnvPool::step.
   const int32_t* check_actions(const py::object& in) {
     const py::ssize_t B = pool_->num_envs(), n = pool_->spec().n_agents;
     const std::string expected =
@@ -332,8 +334,12 @@ class PyEnvPool {
     }
     if (a.ndim() != 2 || a.shape(0) != B || a.shape(1) != n)
       throw py::value_error("actions have shape " + shape_text(a) + ": " + expected);
-    if (a.dtype().is(py::dtype::of<int32_t>()) && (a.flags() & py::array::c_style))
-      return static_cast<const int32_t*>(a.data());
+    if (a.dtype().is(py::dtype::of<int32_t>()) && (a.flags() & py::array::c_style)) {
+      const auto* data = static_cast<const int32_t*>(a.data());
+      if (a.is(in)) return data;
+      std::copy(data, data + B * n, actions_.begin());
+      return actions_.data();
+    }
     // Wider or unsigned types: convert, refusing values an int32 cannot hold (they would wrap).
     if (kind == 'u' && a.itemsize() == 8)
       convert(py::array_t<uint64_t, py::array::c_style | py::array::forcecast>(a));

@@ -168,14 +168,14 @@ std::string checkpoint_folder(const std::string& run_dir, long long t) {
 std::vector<std::string> complete_checkpoints(const std::string& run_dir) {
   const fs::path dir = fs::path(run_dir) / "checkpoints";
   std::error_code ec;
-  std::vector<std::pair<long, std::string>> found;
+  std::vector<std::pair<long long, std::string>> found;
   for (const auto& entry : fs::directory_iterator(dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (!entry.is_directory() || name.empty() ||
+    if (!entry.is_directory() || name.empty() || name.size() > 18 ||  // named by t_env: int64
         name.find_first_not_of("0123456789") != std::string::npos)
       continue;
     if (!fs::exists(entry.path() / "trainer_state.json")) continue;
-    found.emplace_back(std::stol(name), entry.path().string());
+    found.emplace_back(std::stoll(name), entry.path().string());
   }
   std::sort(found.begin(), found.end());
   std::vector<std::string> paths;

@@ -59,6 +59,25 @@ pid_t spawn_task(const std::vector<std::string>& argv) {
   return pid;
 }
 
+// Values written into the scripts' `#SBATCH` and comment lines, where no quoting applies: a
+// newline (or another control character) in one would end the line and start a shell command.
+void require_script_lines(const SlurmOptions& o, const std::vector<std::string>& paths) {
+  auto check = [](const std::string& value, const std::string& what) {
+    for (char c : value)
+      if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+        throw std::invalid_argument(what + " '" + value.substr(0, 60) +
+                                    "' holds a control character (a newline?): expected one "
+                                    "line of printable text");
+  };
+  check(o.job_name, "the job name");
+  check(o.partition, "--partition");
+  check(o.time, "--time");
+  check(o.mem, "--mem");
+  check(o.account, "--account");
+  for (const std::string& e : o.extra) check(e, "--slurm-extra");
+  for (const std::string& p : paths) check(p, "the path");
+}
+
 }  // namespace
 
 std::string shell_quote(const std::string& word) {
@@ -155,6 +174,7 @@ std::string slurm_array_script(const SlurmOptions& o, const std::string& sweep_d
                                const std::string& sweep_binary, const std::string& areq,
                                const std::string& workdir) {
   if (runs.empty()) throw std::invalid_argument("slurm_array_script: no runs");
+  require_script_lines(o, {sweep_dir, workdir});
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# areq sweep " << o.job_name << ": " << runs.size()
@@ -215,6 +235,7 @@ std::string slurm_array_script(const SlurmOptions& o, const std::string& sweep_d
 
 std::string slurm_report_script(const SlurmOptions& o, const std::string& sweep_dir,
                                 const std::string& sweep_binary, const std::string& workdir) {
+  require_script_lines(o, {sweep_dir, workdir});
   std::ostringstream s;
   s << "#!/bin/bash\n"
     << "# areq sweep " << o.job_name

@@ -101,7 +101,10 @@ int64_t newest_checkpoint(const std::string& run_dir) {
   std::error_code ec;
   for (const auto& entry : fs::directory_iterator(fs::path(run_dir) / "checkpoints", ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.empty() || name.find_first_not_of("0123456789") != std::string::npos) continue;
+    // Checkpoint folders are named by their t_env: digits, at most 18 (int64 holds them all).
+    if (name.empty() || name.size() > 18 ||
+        name.find_first_not_of("0123456789") != std::string::npos)
+      continue;
     if (!fs::exists(entry.path() / "trainer_state.json")) continue;
     newest = std::max<int64_t>(newest, std::stoll(name));
   }
@@ -114,7 +117,7 @@ bool read_running_marker(const std::string& run_dir, RunningMarker& out) {
   try {
     const nlohmann::json j = nlohmann::json::parse(read_text_or_empty(path));
     out.host = j.at("host").get<std::string>();
-    out.pid = json_integer<int64_t>(j.at("pid"), "pid");
+    out.pid = json_integer<pid_t>(j.at("pid"), "pid", 1);  // kill(0 or -1, 0) is not a probe
     out.slurm_job = j.value("slurm_job", "");
     return true;
   } catch (const std::exception&) {

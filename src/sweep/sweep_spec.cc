@@ -54,10 +54,10 @@ std::vector<int64_t> read_seeds(const YAML::Node& node, const std::string& where
   std::vector<int64_t> seeds;
   if (node.IsScalar()) {
     const int64_t n = yaml_int(node, where, "seeds");
-    if (n < 1)
+    if (n < 1 || n > kMaxSweepSeeds)
       throw ConfigError(where + ": seeds = " + yaml_text(node) +
-                        " is invalid: expected "
-                        "a count >= 1 or a list of seeds");
+                        " is invalid: expected a count in [1, " + std::to_string(kMaxSweepSeeds) +
+                        "] or a list of seeds");
     for (int64_t s = 0; s < n; ++s) seeds.push_back(s);
     return seeds;
   }

@@ -11,6 +11,10 @@
 
 namespace areq {
 
+// The most seeds a sweep may name by count (`seeds: N`, `--seeds N`): a typo such as 1e10 is an
+// error, not a loop until memory runs out.
+inline constexpr int64_t kMaxSweepSeeds = 10000;
+
 // One run of a sweep: what `areq train` is started with.
 struct SweepRun {
   std::string name;    // run folder name under the sweep folder

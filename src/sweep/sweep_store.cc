@@ -65,6 +65,22 @@ std::string sweep_json_text(const SweepFile& sweep) {
   return j.dump(2) + "\n";
 }
 
+namespace {
+
+// A run folder or figure file name, used as a path under the sweep folder: it must stay there.
+std::string folder_name(const nlohmann::json& v, const std::string& what) {
+  const std::string name = v.get<std::string>();
+  bool plain = !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos;
+  for (char c : name) plain = plain && static_cast<unsigned char>(c) >= 0x20;
+  if (!plain)
+    throw std::invalid_argument("'" + what + "' is " + v.dump().substr(0, 60) +
+                                ", expected a file name inside the sweep folder (no '/', not "
+                                "empty, '.' or '..')");
+  return name;
+}
+
+}  // namespace
+
 SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
   try {
     const nlohmann::json j = nlohmann::json::parse(text);
@@ -76,7 +92,7 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
                           : 0;
     for (const auto& r : j.at("runs")) {
       SweepRun run;
-      run.name = r.at("name").get<std::string>();
+      run.name = folder_name(r.at("name"), "name");
       run.preset = r.at("preset").get<std::string>();
       run.seed = json_integer<int64_t>(r.at("seed"), "seed");
       run.scenario = r.at("scenario").get<std::string>();
@@ -86,7 +102,7 @@ SweepFile parse_sweep_json(const std::string& text, const std::string& source) {
     }
     for (const auto& f : j.at("figures")) {
       SweepFigure fig;
-      fig.file = f.at("file").get<std::string>();
+      fig.file = folder_name(f.at("file"), "file");
       fig.title = f.at("title").get<std::string>();
       fig.presets = f.at("presets").get<std::vector<std::string>>();
       for (const auto& l : f.at("labels"))

@@ -71,18 +71,17 @@ const char* const kColours[] = {"#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#94
                                 "#8c564b", "#e377c2", "#7f7f7f", "#bcbd22", "#17becf"};
 constexpr int kNumColours = 10;
 
-// A gnuplot double-quoted string.
+// A gnuplot single-quoted string: the one kind gnuplot does not run `backquoted` text in as a
+// shell command (it does inside double quotes), so a run name, label or title from a file cannot
+// execute anything. A quote is doubled; a newline, which a single-quoted string cannot hold,
+// becomes a space.
 std::string quote(const std::string& s) {
-  std::string out = "\"";
+  std::string out = "'";
   for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    if (ch == '\n') {
-      out += "\\n";
-      continue;
-    }
-    out += ch;
+    if (ch == '\'') out += '\'';
+    out += ch == '\n' || ch == '\r' ? ' ' : ch;
   }
-  return out + "\"";
+  return out + "'";
 }
 
 std::string num(double v) {

@@ -131,6 +131,11 @@ RunMetrics read_run(const std::string& dir, const std::string& file) {
       row.push_back(v);
     }
     if (std::isnan(row[t_col])) throw std::invalid_argument(where + ": t_env is empty");
+    // An env-step count: a whole number that a double holds exactly (callers cast it to int64).
+    if (!(row[t_col] >= 0 && row[t_col] <= 9007199254740992.0 &&
+          row[t_col] == std::floor(row[t_col])))
+      throw std::invalid_argument(where + ": t_env = '" + fields[t_col] +
+                                  "', expected a whole number in [0, 2^53]");
     if (!run.rows.empty() && !(row[t_col] > run.rows.back()[t_col]))
       throw std::invalid_argument(
           where + ": t_env " + fields[t_col] + " does not increase (the row before has " +

@@ -134,6 +134,15 @@ TEST(ScenarioConfig, ImpossibleValuesNameKeyAndValue) {
   EXPECT_TRUE(contains(override_error({"episode_limit=0"}), "episode_limit = 0 is invalid"));
   EXPECT_TRUE(contains(override_error({"go_straight=2"}), "go_straight = 2 is invalid"));
   EXPECT_TRUE(contains(override_error({"max_local_goals=0"}), "max_local_goals = 0 is invalid"));
+  // Sizes whose products (2 K, n g) would overflow the buffers' int sizes.
+  EXPECT_TRUE(contains(override_error({"max_local_goals=1500000000"}),
+                       "max_local_goals = 1500000000 is invalid: expected at most 4096"));
+  EXPECT_TRUE(contains(override_error({"n_goals=2000000"}),
+                       "n_goals = 2000000 is invalid: expected at most 1000000"));
+  EXPECT_TRUE(contains(override_error({"n_agents=4096", "n_goals=600000"}),
+                       "n_agents * n_goals = 2457600000 is invalid: expected at most 16777216"));
+  EXPECT_TRUE(contains(override_error({"episode_limit=100001"}),
+                       "episode_limit = 100001 is invalid: expected at most 100000"));
   EXPECT_TRUE(contains(override_error({"goal_dist_unit=cells"}),
                        "goal_dist_unit = 'cells' is invalid: expected diagonal or view_radius"));
   EXPECT_TRUE(contains(override_error({"goal_dist_metric=path"}),

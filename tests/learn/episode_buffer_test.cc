@@ -310,6 +310,70 @@ TEST(EpisodeBuffer, ADamagedCheckpointIsNamed) {
   expect_error("not a buffer at all", "not a buffer checkpoint");
   expect_error(good.substr(0, 12), "truncated");
   expect_error(good, "another scenario or buffer_size", 8);
+  // A body size beyond what the episodes can hold is refused before anything is allocated (the
+  // CRC covers the body, not the header).
+  const size_t at = good.find("\"body_bytes\":");
+  ASSERT_NE(at, std::string::npos);
+  const size_t end = good.find_first_not_of("0123456789", at + 13);
+  expect_error(good.substr(0, at + 13) + "1000000000000" + good.substr(end),
+               "'body_bytes' is 1000000000000, expected at most ");
+  // Contents a valid CRC can still carry: an action outside the five.
+  EpisodeBuffer c(s, 4);
+  const int64_t slot = write_episode(c, s, 0, 2);
+  const std::vector<int32_t> bad_actions(s.n_agents, 9);
+  c.write_step(slot, 1, bad_actions.data(), 0.0f, false);
+  c.save(path.string());
+  expect_error(test::read_text(path), "the episode in slot 0: an action is outside [0, 5)");
+  fs::remove(path);
+}
+
+// The format before buffer.bin (buffer.pt: every field as a tensor, the ring's counters
+// [next, size] and the committed flags) still loads, and its counters are checked against the
+// ring before they are used: a next slot outside it, or a size that is not the number of
+// committed slots, would index out of bounds in the next round.
+TEST(EpisodeBuffer, TheOlderTorchArchiveLoadsAndItsCountersAreChecked) {
+  const EnvSpec s = tiny_spec();
+  EpisodeBuffer a(s, 4);
+  for (int id = 0; id < 4; ++id) write_episode(a, s, id, s.episode_limit);  // full length
+  const EpisodeBatch all = a.gather({0, 1, 2, 3});
+  const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_archive.pt";
+  auto write_archive = [&](const torch::Tensor& counters, const torch::Tensor& committed) {
+    torch::serialize::OutputArchive archive;
+    for (const auto& f : EpisodeBatch::fields()) archive.write(f.name, all.*f.member);
+    archive.write("counters", counters);
+    archive.write("committed", committed);
+    archive.save_to(path.string());
+  };
+  write_archive(torch::tensor({0, 4}, torch::kLong), torch::ones({4}, torch::kLong));
+  EpisodeBuffer b(s, 4);
+  b.load_torch_archive(path.string());
+  EXPECT_EQ(b.size(), 4);
+  const EpisodeBatch back = b.gather({0, 1, 2, 3});
+  for (const auto& f : EpisodeBatch::fields())
+    EXPECT_TRUE(torch::equal(all.*f.member, back.*f.member)) << f.name;
+  EXPECT_EQ(b.reserve(), 0);
+
+  auto expect_error = [&](const torch::Tensor& counters, const torch::Tensor& committed,
+                          const std::string& part) {
+    write_archive(counters, committed);
+    EpisodeBuffer c(s, 4);
+    try {
+      c.load_torch_archive(path.string());
+      FAIL() << "loaded: " << part;
+    } catch (const ConfigError& e) {
+      const std::string msg = e.what();
+      EXPECT_NE(msg.find(path.string() + ": buffer checkpoint is damaged"), std::string::npos)
+          << msg;
+      EXPECT_NE(msg.find(part), std::string::npos) << msg;
+    }
+  };
+  const torch::Tensor ones = torch::ones({4}, torch::kLong);
+  expect_error(torch::tensor({1000000, 4}, torch::kLong), ones, "next slot 1000000 and size 4");
+  expect_error(torch::tensor({-5, 4}, torch::kLong), ones, "next slot -5");
+  expect_error(torch::tensor({0, 7}, torch::kLong), ones, "size 7, expected a slot in [0, 4)");
+  expect_error(torch::tensor({0, 3}, torch::kLong), torch::ones({3}, torch::kLong),
+               "committed 3; expected 2 and 4");
+  expect_error(torch::tensor({0}, torch::kLong), ones, "counters has 1 values");
   fs::remove(path);
 }
 

@@ -264,6 +264,21 @@ TEST(RunConfig, BadValuesNameTheKey) {
   EXPECT_TRUE(contains(msg, "keep_checkpoints")) << msg;
   msg = set_error("areq", {"env.n_agents=0"});
   EXPECT_TRUE(contains(msg, "n_agents"));
+  // inf reads as a number; it is no learning rate, epsilon or clip.
+  for (const char* key : {"lr", "optim_eps", "grad_norm_clip"}) {
+    msg = set_error("areq", {std::string(key) + "=inf"});
+    EXPECT_TRUE(contains(msg, std::string(key) + " = inf is invalid: expected a positive finite"))
+        << msg;
+  }
+  msg = set_error("qmix_rnn", {"optim_alpha=1.5"});
+  EXPECT_TRUE(contains(msg, "optim_alpha = 1.500000 is invalid: expected a number in [0, 1)"))
+      << msg;
+  // A seed is a non-negative integer: " -1" (strtoull skips the space and wraps the sign) and
+  // "-1" alike are refused, not read as 2^64 - 1.
+  for (const char* seed : {"seed=' -1'", "seed=-1", "seed=' 7'"}) {
+    msg = set_error("areq", {seed});
+    EXPECT_TRUE(contains(msg, "expected a non-negative integer")) << seed << ": " << msg;
+  }
   // The VDN mixer uses no state, so an empty state_parts is fine there.
   EXPECT_NO_THROW(load("areq_vdn"));
 }

@@ -253,9 +253,17 @@ def test_integer_actions_of_other_dtypes_are_accepted():
         pool.reset()
         results.append(all_arrays(pool.step(np.asarray(actions, dtype=dtype, order=layout),
                                             copy=True)))
-    pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=4)
-    pool.reset()
-    results.append(all_arrays(pool.step(actions.tolist(), copy=True)))
+    # Inputs from which the pool makes a new int32 array of its own (a list of int32 rows, an
+    # object whose __array__ returns a fresh array): that temporary dies before the C++ step
+    # runs, so the pool must copy it rather than read it in place.
+    class FreshArray:
+        def __array__(self, dtype=None, copy=None):
+            return np.array(actions, dtype=np.int32)
+
+    for made in [actions.tolist(), [np.asarray(row, np.int32) for row in actions], FreshArray()]:
+        pool = areq.EnvPool("default", num_envs=4, num_threads=1, seed=4)
+        pool.reset()
+        results.append(all_arrays(pool.step(made, copy=True)))
     for r in results[1:]:
         for key in r:
             np.testing.assert_array_equal(r[key], results[0][key], err_msg=key)

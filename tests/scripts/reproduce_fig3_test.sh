@@ -26,7 +26,7 @@ done
 for fig in fig3a_ablation.png fig3b_utd.png fig3c_comparison.png; do
   [ "$(head -c 4 "$out/$fig" | tail -c 3)" = PNG ] || fail "$fig is not a PNG"
 done
-grep -q '"(b) UTD (smoke)"' "$out/fig3b_utd.gp" || fail "panel b has no title"
+grep -q "'(b) UTD (smoke)'" "$out/fig3b_utd.gp" || fail "panel b has no title"
 grep -q 'areq_wo_re_utd1 (1 run)' "$out/fig3b_utd.gp" || fail "panel b lacks the UTD-1 run"
 grep -q '^| areq | 1 | 800 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
 grep -q '^| areq_wo_re_utd1 | 1 | 1600 |' "$out/summary.md" || fail "summary lacks the UTD-1 run"

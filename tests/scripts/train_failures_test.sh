@@ -94,6 +94,13 @@ expect 2 "unknown subcommand 'trian' (did you mean 'train'?)" "$areq" trian
 expect 2 "checkpoint" "$areq" eval --run "$out/run" --checkpoint -1
 expect 2 "episodes" "$areq" eval --run "$out/run" --episodes 0
 expect 2 "episodes" "$areq" eval --run "$out/run" --episodes -5
+# Negative counts are refused, not read as "unset" (--seed -3 trained with the config's seed).
+expect 2 "^--seed: Value -3 not in range 0 to " "$areq" train --config areq --seed -3 --quiet
+expect 2 "^--seed: Value -1 not in range 0 to " "$areq" plan --config areq --seed -1
+expect 2 "^--checkpoint: Value -5 not in range 0 to " \
+  "$areq" export --run "$out/run" --out "$out/exported" --checkpoint -5
+expect 2 "^--jobs: Value -3 not in range 1 to 1024" \
+  "$areq" sweep run --presets areq --jobs -3 --out "$out/sweep"
 expect 2 "test_nepisode = 0 is invalid: expected an integer >= 1" \
   "$areq" train "${small[@]}" --set test_nepisode=0 --out "$out/never"
 [ ! -e "$out/never" ] || fail "a refused config left a run folder"

@@ -79,6 +79,25 @@ TEST(SlurmScript, CarriesEveryOption) {
   EXPECT_TRUE(has_line(r, "#SBATCH --time=00:30:00"));
   EXPECT_TRUE(has_line(r, "exec /b/areq sweep report /r/fig3"));
   EXPECT_EQ(r.find("--qos"), std::string::npos);  // --slurm-extra is for the tasks
+
+  // No quoting applies in #SBATCH lines: a newline in a value (a sweep named "x\nid;#") would
+  // start a shell command in every task, so it is refused.
+  auto refused = [&](SlurmOptions bad, const std::string& dir, const std::string& part) {
+    try {
+      slurm_array_script(bad, dir, {"a"}, "/b", "/b", "/w");
+      ADD_FAILURE() << "accepted: " << part;
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find(part), std::string::npos) << e.what();
+    }
+    EXPECT_THROW(slurm_report_script(bad, dir, "/b", "/w"), std::invalid_argument) << part;
+  };
+  SlurmOptions newline = plain;
+  newline.job_name = "areq-x\nid;#";
+  refused(newline, "/r", "the job name 'areq-x\nid;#' holds a control character");
+  SlurmOptions account = plain;
+  account.account = "a\rb";
+  refused(account, "/r", "--account");
+  refused(plain, "/r/a\nb", "the path '/r/a\nb'");
 }
 
 TEST(SlurmScript, JobIdsAndQuoting) {

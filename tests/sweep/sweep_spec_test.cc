@@ -161,6 +161,9 @@ TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
             std::string::npos);
   EXPECT_NE(err("seeds: 2\n").find("needs presets"), std::string::npos);
   EXPECT_NE(err("presets: [areq]\nseeds: 0\n").find("seeds = 0 is invalid"), std::string::npos);
+  EXPECT_NE(err("presets: [areq]\nseeds: 10000000000\n")
+                .find("seeds = 10000000000 is invalid: expected a count in [1, 10000]"),
+            std::string::npos);
   EXPECT_NE(err("presets: [areq]\nseeds: [0, -1]\n").find("seeds: -1 is invalid"),
             std::string::npos);
   const std::string scaled = "presets: [areq]\nscales:\n  a: {set: {t_max: 5}}\n  b: {}\n";

@@ -470,6 +470,23 @@ TEST(SweepStore, RoundTripAndMergeConflicts) {
               std::string::npos)
         << e.what();
   }
+  // Run and figure names are paths under the sweep folder: one that leaves it is refused.
+  for (const char* name : {"..", "../x", "/tmp/x", ""}) {
+    nlohmann::json escaping = nlohmann::json::parse(sweep_json_text(a));
+    escaping["runs"][0]["name"] = name;
+    try {
+      parse_sweep_json(escaping.dump(), "s.json");
+      ADD_FAILURE() << "a run named '" << name << "' was accepted";
+    } catch (const ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find("'name' is \"" + std::string(name) +
+                                           "\", expected a file name inside the sweep folder"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  nlohmann::json figure_out = nlohmann::json::parse(sweep_json_text(a));
+  figure_out["figures"][0]["file"] = "../f.png";
+  EXPECT_THROW(parse_sweep_json(figure_out.dump(), "s.json"), ConfigError);
   EXPECT_THROW(find_run(a, "qplex__seed0"), ConfigError);
 }
 

@@ -81,6 +81,15 @@ TEST(RunMetrics, BadFilesNameTheFileLineAndValue) {
   viz_test::write_text(dir / "metrics.csv", "t_env,x\n100,1\n100,2\n");
   EXPECT_TRUE(contains(error_of([&] { read_run(dir.string()); }),
                        "metrics.csv:3: t_env 100 does not increase"));
+  // t_env is an env-step count: a float far out of int64's range (cast to an integer by sweep
+  // status) or a fraction is named, not read.
+  for (const char* bad : {"1e300", "-5", "2.5"}) {
+    viz_test::write_text(dir / "metrics.csv", std::string("t_env,x\n0,1\n") + bad + ",2\n");
+    EXPECT_TRUE(contains(
+        error_of([&] { read_run(dir.string()); }),
+        std::string("metrics.csv:3: t_env = '") + bad + "', expected a whole number in [0, 2^53]"))
+        << bad;
+  }
   viz_test::write_text(dir / "metrics.csv", "step,x\n0,1\n");
   EXPECT_TRUE(contains(error_of([&] { read_run(dir.string()); }),
                        "metrics.csv:1: the header has no 't_env' column"));

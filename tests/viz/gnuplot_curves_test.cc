@@ -89,26 +89,25 @@ TEST(GnuplotCurves, ScriptDrawsBandsLinesLegendAndReferences) {
   const std::string s = curves_script({CurvePanel{"test_goals_found_mean", {a, b}, {}},
                                        CurvePanel{"test_success_rate", {a}, {ref}}},
                                       "png", "curves.png", "curves.dat", "");
-  EXPECT_TRUE(contains(s, "if (!exists(\"outfile\")) outfile = \"curves.png\""));
-  EXPECT_TRUE(contains(s, "if (!exists(\"datafile\")) datafile = \"curves.dat\""));
+  EXPECT_TRUE(contains(s, "if (!exists(\"outfile\")) outfile = 'curves.png'"));
+  EXPECT_TRUE(contains(s, "if (!exists(\"datafile\")) datafile = 'curves.dat'"));
   EXPECT_TRUE(contains(s, "set terminal pngcairo size 1160,440"));
   EXPECT_TRUE(contains(s, "set multiplot layout 1,2\n"));
   EXPECT_TRUE(contains(s, "set xlabel \"t_env (env steps)\""));
-  EXPECT_TRUE(contains(s, "set title \"Test goals found (mean)\""));
-  EXPECT_TRUE(contains(s, "set title \"Test success rate\""));
-  EXPECT_TRUE(contains(s, "set ylabel \"success rate\""));
+  EXPECT_TRUE(contains(s, "set title 'Test goals found (mean)'"));
+  EXPECT_TRUE(contains(s, "set title 'Test success rate'"));
+  EXPECT_TRUE(contains(s, "set ylabel 'success rate'"));
   EXPECT_TRUE(contains(s,
                        "datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb "
-                       "\"#1f77b4\" notitle"));
+                       "'#1f77b4' notitle"));
   EXPECT_TRUE(contains(s,
                        "datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc "
-                       "rgb \"#ff7f0e\" title \"qmix_rnn (1 run)\""));
+                       "rgb '#ff7f0e' title 'qmix_rnn (1 run)'"));
   // The success panel's areq group is block 2 and keeps areq's colour.
   EXPECT_TRUE(contains(s,
                        "datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc "
-                       "rgb \"#1f77b4\" title \"areq (2 runs)\""));
-  EXPECT_TRUE(
-      contains(s, "0.97 with lines lw 1.5 dt 2 lc rgb \"#333333\" title \"planner = 0.97\""));
+                       "rgb '#1f77b4' title 'areq (2 runs)'"));
+  EXPECT_TRUE(contains(s, "0.97 with lines lw 1.5 dt 2 lc rgb \"#333333\" title 'planner = 0.97'"));
   EXPECT_TRUE(contains(s, "set key below maxcols 3\nset bmargin 5\n"));  // one legend row
   // Seven presets and a reference: three legend rows, so 60 px taller and a deeper margin.
   const std::string many = curves_script({CurvePanel{"m", std::vector<CurveGroup>(7, a), {ref}}},
@@ -129,8 +128,8 @@ TEST(GnuplotCurves, ScriptDrawsBandsLinesLegendAndReferences) {
                                      "png", "c.png", "c.dat", ""),
                        "set key below maxcols 2\nset bmargin 6\n"));
   EXPECT_TRUE(
-      contains(curves_script({CurvePanel{"m", {a}, {}}}, "svg", "c.svg", "c.dat", "A \"B\""),
-               "set multiplot layout 1,1 title \"A \\\"B\\\"\""));
+      contains(curves_script({CurvePanel{"m", {a}, {}}}, "svg", "c.svg", "c.dat", "A \"B\" 'C'\nD"),
+               "set multiplot layout 1,1 title 'A \"B\" ''C'' D'"));
 }
 
 TEST(GnuplotCurves, WritesAPngWithItsScriptAndData) {
@@ -173,6 +172,20 @@ TEST(GnuplotCurves, WritesAnSvgWithTheLegendLabels) {
     EXPECT_TRUE(contains(svg, label)) << label;
   EXPECT_TRUE(fs::exists(dir / "fig.gp"));
   EXPECT_TRUE(contains(viz_test::read_text(dir / "fig.gp"), "set terminal svg size 1720,440"));
+}
+
+TEST(GnuplotCurves, BackquotesInTitlesAndLabelsAreTextNotCommands) {
+  // gnuplot runs `backquoted` text as a shell command inside double-quoted strings; a run name,
+  // a label or a title comes from files and the command line, so it must be drawn, not run.
+  const fs::path dir = viz_test::temp_dir();
+  const fs::path marker = dir / "ran";
+  CurvesOptions o = three_runs(dir / "fig.svg");
+  o.title = "it's `touch " + marker.string() + "`";
+  o.labels = {parse_label("qmix_rnn=`touch " + marker.string() + "`")};
+  write_curves(o);
+  EXPECT_FALSE(fs::exists(marker));
+  const std::string svg = viz_test::read_text(dir / "fig.svg");
+  EXPECT_TRUE(contains(svg, "`touch ")) << "the title is drawn as written";
 }
 
 TEST(GnuplotCurves, LabelsRenameAPresetInTheLegend) {

@@ -1,8 +1,8 @@
 # areq learning curves (docs/viewer.md), written by `areq plot`. To re-style, edit and
 # run `gnuplot curves.gp` in this folder, or
 # gnuplot -e 'outfile="other.png"' curves.gp
-if (!exists("outfile")) outfile = "curves.png"
-if (!exists("datafile")) datafile = "curves.dat"
+if (!exists("outfile")) outfile = 'curves.png'
+if (!exists("datafile")) datafile = 'curves.dat'
 set terminal pngcairo size 1160,480 noenhanced font "DejaVu Sans,10"
 set output outfile
 set grid lc rgb "#dddddd"
@@ -12,36 +12,40 @@ set format x "%.1s%c"
 set autoscale xfix
 set xlabel "t_env (env steps)"
 set style fill transparent solid 0.2 noborder
-set multiplot layout 1,2 title "map_size"
+set multiplot layout 1,2 title 'map_size'
 
 # test_goals_found_mean
-set title "Test goals found (mean)"
-set ylabel "goals found"
+set title 'Test goals found (mean)'
+set ylabel 'goals found'
 set yrange [0:*]
-plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#1f77b4" notitle, \
-     datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#1f77b4" title "areq_tdl__env.size-20 (1 run)", \
-     datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#ff7f0e" notitle, \
-     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#ff7f0e" title "areq_tdl__env.size-16 (1 run)", \
-     datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#2ca02c" notitle, \
-     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#2ca02c" title "areq_tdl__env.size-12 (1 run)", \
-     datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#d62728" notitle, \
-     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#d62728" title "areq_hints__env.size-20 (1 run)", \
-     datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#9467bd" notitle, \
-     datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#9467bd" title "areq_hints__env.size-16 (1 run)"
+plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
+     datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq_tdl__env.size-20 (1 run)', \
+     datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
+     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_tdl__env.size-16 (1 run)', \
+     datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
+     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (1 run)', \
+     datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
+     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (1 run)', \
+     datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
+     datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (1 run)', \
+     datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
+     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
 
 # test_success_rate
-set title "Test success rate"
-set ylabel "success rate"
+set title 'Test success rate'
+set ylabel 'success rate'
 set yrange [-0.02:1.02]
-plot datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#1f77b4" notitle, \
-     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#1f77b4" title "areq_tdl__env.size-20 (1 run)", \
-     datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#ff7f0e" notitle, \
-     datafile index 6 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#ff7f0e" title "areq_tdl__env.size-16 (1 run)", \
-     datafile index 7 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#2ca02c" notitle, \
-     datafile index 7 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#2ca02c" title "areq_tdl__env.size-12 (1 run)", \
-     datafile index 8 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#d62728" notitle, \
-     datafile index 8 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#d62728" title "areq_hints__env.size-20 (1 run)", \
-     datafile index 9 using 1:($2-$3):($2+$3) with filledcurves lc rgb "#9467bd" notitle, \
-     datafile index 9 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb "#9467bd" title "areq_hints__env.size-16 (1 run)"
+plot datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
+     datafile index 6 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq_tdl__env.size-20 (1 run)', \
+     datafile index 7 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
+     datafile index 7 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_tdl__env.size-16 (1 run)', \
+     datafile index 8 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
+     datafile index 8 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (1 run)', \
+     datafile index 9 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
+     datafile index 9 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (1 run)', \
+     datafile index 10 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
+     datafile index 10 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (1 run)', \
+     datafile index 11 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
+     datafile index 11 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
 unset multiplot
 set output

@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "env/scenario.h"  // ConfigError
 
@@ -104,6 +105,11 @@ TrainerState TrainerState::parse(const std::string& text, const std::string& pat
   s.last_test_t = r.count("last_test_t", -1);
   s.last_log_t = r.count("last_log_t", 0);
   s.last_save_t = r.count("last_save_t", 0);
+  // The schedules count from these: one past t_env would skip evaluations or saves silently.
+  for (const auto& [key, value] : {std::pair<const char*, int64_t>{"last_test_t", s.last_test_t},
+                                   {"last_log_t", s.last_log_t},
+                                   {"last_save_t", s.last_save_t}})
+    if (value > s.t_env) r.fail(key, "at most t_env (" + std::to_string(s.t_env) + ")");
   s.skipped_updates = r.count("skipped_updates", 0, /*optional=*/true);
   s.time_collect_s = r.seconds("time_collect_s");
   s.time_env_s = r.seconds("time_env_s", /*optional=*/true);

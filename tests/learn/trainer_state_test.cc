@@ -95,6 +95,11 @@ TEST(TrainerState, DamageIsNamed) {
             std::string::npos);
   EXPECT_NE(error_of(with("pending_learner", {{"loss", 1.0}})).find("'td_error_abs' is missing"),
             std::string::npos);
+  EXPECT_NE(error_of(with("last_test_t", 200000))
+                .find("'last_test_t' is 200000, expected at most t_env (123456)"),
+            std::string::npos);
+  EXPECT_NE(error_of(with("last_save_t", 123457)).find("'last_save_t' is 123457"),
+            std::string::npos);
   EXPECT_EQ(error_of(good.dump()), "no error");
 }
 

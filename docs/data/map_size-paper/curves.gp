@@ -27,7 +27,7 @@ plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
      datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (2 runs)', \
      datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
-     datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (1 run)', \
+     datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (2 runs)', \
      datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
      datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
 
@@ -44,7 +44,7 @@ plot datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 9 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
      datafile index 9 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (2 runs)', \
      datafile index 10 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
-     datafile index 10 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (1 run)', \
+     datafile index 10 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (2 runs)', \
      datafile index 11 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
      datafile index 11 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
 unset multiplot

@@ -6,7 +6,7 @@ if (!exists("datafile")) datafile = 'fig3c_comparison.dat'
 set terminal pngcairo size 1160,440 noenhanced font "DejaVu Sans,10"
 set output outfile
 set grid lc rgb "#dddddd"
-set key below maxcols 3
+set key below maxcols 2
 set bmargin 5
 set format x "%.1s%c"
 set autoscale xfix
@@ -19,13 +19,17 @@ set title 'Test goals found (mean)'
 set ylabel 'goals found'
 set yrange [0:*]
 plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
-     datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)'
+     datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
+     datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
+     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'QMIX (areq_wo_re) (1 run)'
 
 # test_success_rate
 set title 'Test success rate'
 set ylabel 'success rate'
 set yrange [-0.02:1.02]
-plot datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
-     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)'
+plot datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
+     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
+     datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
+     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'QMIX (areq_wo_re) (1 run)'
 unset multiplot
 set output

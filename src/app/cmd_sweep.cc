@@ -323,9 +323,10 @@ int run_status(const SweepArgs& a) {
         break;
       case RunPhase::kRunning:
         progress();
-        if (s.env_steps_per_s > 0 && t_max[i] > s.t_env &&
-            static_cast<double>(t_max[i] - s.t_env) / s.env_steps_per_s / 60 < 1e9) {
-          const double minutes = static_cast<double>(t_max[i] - s.t_env) / s.env_steps_per_s / 60;
+        if (const double minutes = s.env_steps_per_s > 0 ? static_cast<double>(t_max[i] - s.t_env) /
+                                                               s.env_steps_per_s / 60
+                                                         : 0;
+            t_max[i] > s.t_env && minutes > 0 && minutes < 1e9) {
           line << "  ~" << static_cast<int64_t>(std::ceil(minutes)) << " min of training left at "
                << static_cast<int64_t>(std::lround(s.env_steps_per_s)) << " env steps/s";
         }

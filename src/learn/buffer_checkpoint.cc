@@ -260,13 +260,18 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
     torch::Tensor& x = data.*f.member;
     std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
     const auto& spec = specs[k++];
-    if (!spec.is_object() || spec.value("name", "") != f.name ||
-        spec.value("shape", nlohmann::json::array()) != nlohmann::json(shape))
+    // An entry of any JSON kind (value() would throw a type_error on a non-string name).
+    auto entry = [&](const char* key) {
+      return spec.is_object() && spec.contains(key) ? spec.at(key) : nlohmann::json();
+    };
+    if (entry("name") != f.name || entry("shape") != nlohmann::json(shape))
       throw ConfigError(path + ": buffer checkpoint's " + f.name + " has shape " +
-                        (spec.is_object() ? spec.value("shape", nlohmann::json::array()).dump()
-                                          : std::string("?")) +
-                        ", this run's is " + nlohmann::json(shape).dump() +
+                        entry("shape").dump() + ", this run's is " + nlohmann::json(shape).dump() +
                         " (another scenario or buffer_size?)");
+    const char* dtype = x.scalar_type() == torch::kFloat32 ? "float32" : "int64";
+    if (entry("dtype") != dtype)
+      throw ConfigError(path + ": buffer checkpoint's " + f.name + " has dtype " +
+                        entry("dtype").dump() + ", this build's is " + dtype);
     if (x.scalar_type() == torch::kFloat32)
       decode_field<float>(x, ring, f.per_observation, body, at, path);
     else

@@ -31,7 +31,8 @@ for archive in "$root"/docs/data/*/; do
     last="$(tail -n 1 "$run/eval_512.csv" | cut -d, -f4)"
     [ "$(head -n 1 "$run/eval_512.csv" | cut -d, -f4)" = test_success_rate ] ||
       fail "$name/$(basename "$run")/eval_512.csv: column 4 is not test_success_rate"
-    [ "$final" = "$last" ] ||
+    # Compared as numbers: the JSON writes 1.0 where the CSV writes 1.
+    awk -v a="$final" -v b="$last" 'BEGIN { exit !(a != "" && b != "" && a + 0 == b + 0) }' ||
       fail "$name/$(basename "$run"): final_eval.json $final, eval_512.csv's last row $last"
     # status prints that figure (to 6 digits) on the run's line.
     shown="$(grep "^$(basename "$run") " "$tmp/status.txt" | grep -o ', [0-9.]* on 512 episodes' |

@@ -29,7 +29,7 @@ plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
      datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (2 runs)', \
      datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
-     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
+     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (2 runs)'
 
 # test_success_rate
 set title 'Test success rate'
@@ -46,6 +46,6 @@ plot datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 10 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
      datafile index 10 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#9467bd' title 'areq_hints__env.size-16 (2 runs)', \
      datafile index 11 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#8c564b' notitle, \
-     datafile index 11 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (1 run)'
+     datafile index 11 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#8c564b' title 'areq_hints__env.size-12 (2 runs)'
 unset multiplot
 set output

@@ -1,10 +1,10 @@
-// buffer.bin under damage (learn/buffer_checkpoint.h; docs/training.md "Readers the fuzz targets
-// do not cover"): a fixed-seed mutation sweep over a real checkpoint. Every header value is
+// buffer.bin under damage (learn/buffer_checkpoint.h; docs/training.md "`buffer.bin` under
+// damage"): a fixed-seed mutation sweep over a real checkpoint. Every header value is
 // replaced by values of the wrong kind and range, and the body is mutated and then sealed again
 // with a correct size and CRC-32, so the decoder meets contents the CRC cannot catch. Each load
 // must either succeed with a buffer the learner can sample (every filled step real, every action
 // one of the five) or fail with a ConfigError naming the file; anything else (another exception
-// type, a crash, an out-of-bounds access under the ASan build) is a bug.
+// type, a crash, an out-of-bounds access when built with -fsanitize=address) is a bug.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
 #include <zlib.h>
@@ -13,6 +13,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <typeinfo>
 #include <vector>
 
 #include "common/files.h"

@@ -3,11 +3,11 @@
 # gnuplot -e 'outfile="other.png"' fig3c_comparison.gp
 if (!exists("outfile")) outfile = 'fig3c_comparison.png'
 if (!exists("datafile")) datafile = 'fig3c_comparison.dat'
-set terminal pngcairo size 1160,440 noenhanced font "DejaVu Sans,10"
+set terminal pngcairo size 1160,460 noenhanced font "DejaVu Sans,10"
 set output outfile
 set grid lc rgb "#dddddd"
 set key below maxcols 2
-set bmargin 5
+set bmargin 6
 set format x "%.1s%c"
 set autoscale xfix
 set xlabel "t_env (env steps)"
@@ -21,15 +21,19 @@ set yrange [0:*]
 plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
      datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
      datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
-     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'QMIX (areq_wo_re) (1 run)'
+     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (1 run)', \
+     datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
+     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (1 run)'
 
 # test_success_rate
 set title 'Test success rate'
 set ylabel 'success rate'
 set yrange [-0.02:1.02]
-plot datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
-     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
-     datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
-     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'QMIX (areq_wo_re) (1 run)'
+plot datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
+     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
+     datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
+     datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (1 run)', \
+     datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
+     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (1 run)'
 unset multiplot
 set output

@@ -326,7 +326,7 @@ int run_status(const SweepArgs& a) {
         if (const double minutes = s.env_steps_per_s > 0 ? static_cast<double>(t_max[i] - s.t_env) /
                                                                s.env_steps_per_s / 60
                                                          : 0;
-            t_max[i] > s.t_env && minutes > 0 && minutes < 1e9) {
+            minutes > 0 && minutes < 1e9) {  // > 0: a known rate and t_max ahead
           line << "  ~" << static_cast<int64_t>(std::ceil(minutes)) << " min of training left at "
                << static_cast<int64_t>(std::lround(s.env_steps_per_s)) << " env steps/s";
         }

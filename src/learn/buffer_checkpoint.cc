@@ -148,6 +148,11 @@ std::string inflate_bytes(const std::string& in, size_t size, const std::string&
   return out;
 }
 
+// A field's element type as the header names it.
+const char* dtype_name(const torch::Tensor& x) {
+  return x.scalar_type() == torch::kFloat32 ? "float32" : "int64";
+}
+
 uint32_t crc_of(const std::string& bytes) {
   return static_cast<uint32_t>(
       crc32_z(crc32(0L, Z_NULL, 0), reinterpret_cast<const Bytef*>(bytes.data()), bytes.size()));
@@ -191,7 +196,7 @@ std::string encode_buffer(const EpisodeBatch& data, const BufferRing& ring) {
     std::vector<int64_t> shape(x.sizes().begin(), x.sizes().end());
     fields.push_back({{"name", f.name},
                       {"shape", shape},
-                      {"dtype", x.scalar_type() == torch::kFloat32 ? "float32" : "int64"},
+                      {"dtype", dtype_name(x)},
                       {"byte_columns", byte_columns}});
   }
   const nlohmann::json header = {{"fields", fields},          {"next", ring.next},
@@ -268,10 +273,9 @@ BufferRing decode_buffer(const std::string& bytes, EpisodeBatch& data, const std
       throw ConfigError(path + ": buffer checkpoint's " + f.name + " has shape " +
                         entry("shape").dump() + ", this run's is " + nlohmann::json(shape).dump() +
                         " (another scenario or buffer_size?)");
-    const char* dtype = x.scalar_type() == torch::kFloat32 ? "float32" : "int64";
-    if (entry("dtype") != dtype)
+    if (entry("dtype") != dtype_name(x))
       throw ConfigError(path + ": buffer checkpoint's " + f.name + " has dtype " +
-                        entry("dtype").dump() + ", this build's is " + dtype);
+                        entry("dtype").dump() + ", this build's is " + dtype_name(x));
     if (x.scalar_type() == torch::kFloat32)
       decode_field<float>(x, ring, f.per_observation, body, at, path);
     else

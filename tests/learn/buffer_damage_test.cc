@@ -20,23 +20,13 @@
 #include "env/rng.h"
 #include "env/scenario.h"
 #include "learn/episode_buffer.h"
+#include "learn/tiny_buffer_spec.h"
 
 namespace areq {
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-EnvSpec tiny_spec() {
-  EnvSpec s;
-  s.n_agents = 2;
-  s.n_goals = 2;
-  s.fov = 3;
-  s.view_radius = 1;
-  s.max_local_goals = 2;
-  s.episode_limit = 4;
-  return s;
-}
 
 // A buffer of capacity 4 holding three episodes of lengths 1, 4 and 2, with observation values
 // that need every column class (bits, bytes, raw words).
@@ -135,7 +125,7 @@ std::vector<json> hostile_values() {
 }
 
 TEST(BufferDamage, EveryHeaderValueReplacedIsLoadedOrNamed) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_header_damage.bin";
   filled_buffer(s).save(path.string());
   const Parts good = split(test::read_text(path));
@@ -205,7 +195,7 @@ TEST(BufferDamage, EveryHeaderValueReplacedIsLoadedOrNamed) {
 }
 
 TEST(BufferDamage, AMutatedBodyWithAValidCrcIsLoadedOrNamed) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_body_damage.bin";
   filled_buffer(s).save(path.string());
   const Parts good = split(test::read_text(path));

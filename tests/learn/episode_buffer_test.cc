@@ -14,22 +14,12 @@
 #include "common/files.h"
 #include "env/scenario.h"
 #include "learn/episode_buffer.h"
+#include "learn/tiny_buffer_spec.h"
 
 namespace areq {
 namespace {
 
 namespace fs = std::filesystem;
-
-EnvSpec tiny_spec() {
-  EnvSpec s;
-  s.n_agents = 2;
-  s.n_goals = 2;
-  s.fov = 3;
-  s.view_radius = 1;
-  s.max_local_goals = 2;
-  s.episode_limit = 4;
-  return s;
-}
 
 // Writes episode `id` of `length` steps into a freshly reserved slot: every observation value
 // of step t is 100 id + t (+ .5 for the state), goal counts id % 3, actions (id + t) % 5,
@@ -61,11 +51,11 @@ int id_of(const EpisodeBatch& b, int64_t row) {
 }
 
 TEST(EpisodeBuffer, RejectsCapacityBelowOne) {
-  EXPECT_THROW(EpisodeBuffer(tiny_spec(), 0), std::invalid_argument);
+  EXPECT_THROW(EpisodeBuffer(test::tiny_buffer_spec(), 0), std::invalid_argument);
 }
 
 TEST(EpisodeBuffer, RingWrapsAroundOverwritingTheOldest) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer buffer(s, 3);
   std::vector<int64_t> slots;
   for (int id = 0; id < 5; ++id) {
@@ -87,7 +77,7 @@ TEST(EpisodeBuffer, RingWrapsAroundOverwritingTheOldest) {
 }
 
 TEST(EpisodeBuffer, ReservedSlotLeavesTheSampleableSetUntilCommitted) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer buffer(s, 2);
   write_episode(buffer, s, 0, 1);
   write_episode(buffer, s, 1, 1);
@@ -100,7 +90,7 @@ TEST(EpisodeBuffer, ReservedSlotLeavesTheSampleableSetUntilCommitted) {
 }
 
 TEST(EpisodeBuffer, SampleDrawsDistinctEpisodesUniformly) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer buffer(s, 10);
   for (int id = 0; id < 10; ++id) write_episode(buffer, s, id, 1 + id % 4);
   Rng rng(3);
@@ -119,7 +109,7 @@ TEST(EpisodeBuffer, SampleDrawsDistinctEpisodesUniformly) {
 }
 
 TEST(EpisodeBuffer, BatchIsCutToTheLongestEpisodeWithTheFilledMask) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer buffer(s, 4);
   write_episode(buffer, s, 0, 2);
   write_episode(buffer, s, 1, 3);
@@ -152,7 +142,7 @@ TEST(EpisodeBuffer, BatchIsCutToTheLongestEpisodeWithTheFilledMask) {
 // A slot first holding a full-length episode, then reused for a shorter one, holds zeros (not
 // the old values) in its padding.
 TEST(EpisodeBuffer, PaddingOfReusedSlotsIsZeroed) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer two(s, 2);
   write_episode(two, s, 5, 4);
   write_episode(two, s, 1, 4);
@@ -178,7 +168,7 @@ TEST(EpisodeBuffer, PaddingOfReusedSlotsIsZeroed) {
 }
 
 TEST(EpisodeBuffer, SaveLoadRoundTrip) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer a(s, 4);
   for (int id = 0; id < 6; ++id) write_episode(a, s, id, 1 + id % 4);
   a.reserve();  // slot 2 reserved, not committed: size 3, next slot 3
@@ -212,7 +202,7 @@ TEST(EpisodeBuffer, SaveLoadRoundTrip) {
 // Columns of 0/1 (stored as bits), of small integers (bytes) and of anything else (raw words,
 // -0.0 and NaN-free fractions included) come back bit for bit.
 TEST(EpisodeBuffer, EveryColumnClassRoundTrips) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer a(s, 3);
   Rng rng(11);
   for (int e = 0; e < 3; ++e) {
@@ -257,7 +247,7 @@ TEST(EpisodeBuffer, EveryColumnClassRoundTrips) {
 // buffer.bin holds the committed episodes only: an empty buffer's file is a few hundred bytes and
 // one episode more adds about what that episode's real steps take, not the ring's capacity.
 TEST(EpisodeBuffer, CheckpointScalesWithTheEpisodesItHolds) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   const fs::path dir = fs::path(::testing::TempDir()) / "areq_buffer_sizes";
   fs::create_directories(dir);
   auto size_with = [&](int episodes, int capacity) {
@@ -285,7 +275,7 @@ TEST(EpisodeBuffer, CheckpointScalesWithTheEpisodesItHolds) {
 // A truncated, corrupted or foreign buffer file is a ConfigError naming the file; a buffer of
 // another capacity is refused with both shapes.
 TEST(EpisodeBuffer, ADamagedCheckpointIsNamed) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer a(s, 4);
   for (int id = 0; id < 4; ++id) write_episode(a, s, id, 2 + id % 3);
   const fs::path path = fs::path(::testing::TempDir()) / "areq_buffer_damaged.bin";
@@ -332,7 +322,7 @@ TEST(EpisodeBuffer, ADamagedCheckpointIsNamed) {
 // ring before they are used: a next slot outside it, or a size that is not the number of
 // committed slots, would index out of bounds in the next round.
 TEST(EpisodeBuffer, TheOlderTorchArchiveLoadsAndItsCountersAreChecked) {
-  const EnvSpec s = tiny_spec();
+  const EnvSpec s = test::tiny_buffer_spec();
   EpisodeBuffer a(s, 4);
   for (int id = 0; id < 4; ++id) write_episode(a, s, id, s.episode_limit);  // full length
   const EpisodeBatch all = a.gather({0, 1, 2, 3});

@@ -22,9 +22,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const std::invalid_argument&) {
   }
   if (nul == std::string::npos) return 0;
-  const std::string path = areq::fuzz::write_temp("config", "yaml", input.substr(nul + 1));
+  const areq::fuzz::TempFile file("config", "yaml", input.substr(nul + 1));
   try {
-    (void)areq::run_config_to_yaml(areq::load_resolved_config(path));
+    (void)areq::run_config_to_yaml(areq::load_resolved_config(file.path()));
   } catch (const std::invalid_argument&) {
   } catch (const areq::IoError&) {
   }

@@ -15,8 +15,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (areq::to_json_line(areq::parse_json_line(line, "round trip")) != line) std::abort();
   } catch (const std::invalid_argument&) {
   }
+  const areq::fuzz::TempFile file("record", "jsonl", text);
   try {
-    (void)areq::load_records(areq::fuzz::write_temp("record", "jsonl", text));
+    (void)areq::load_records(file.path());
   } catch (const std::invalid_argument&) {
   }
   return 0;

@@ -1,11 +1,12 @@
 // Helpers shared by the libFuzzer targets (DESIGN §8 "parsers of user files are fuzzed"): the
 // input as a string, split into parts, and written to a per-process file for the parsers that
-// read files.
+// read files (removed again when the input is done, so runs leave nothing in /tmp).
 #pragma once
 
 #include <unistd.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <fstream>
 #include <string>
 #include <vector>
@@ -34,12 +35,20 @@ inline std::pair<std::string, std::vector<std::string>> split_at_nul(const std::
   return {input.substr(0, nul), lines};
 }
 
-// Writes `text` to /tmp/areq_fuzz_<tag>_<pid>.<ext> and returns the path.
-inline std::string write_temp(const std::string& tag, const std::string& ext,
-                              const std::string& text) {
-  const std::string path = "/tmp/areq_fuzz_" + tag + "_" + std::to_string(::getpid()) + "." + ext;
-  std::ofstream(path, std::ios::binary | std::ios::trunc) << text;
-  return path;
-}
+// `text` in /tmp/areq_fuzz_<tag>_<pid>.<ext> for as long as the object lives.
+class TempFile {
+ public:
+  TempFile(const std::string& tag, const std::string& ext, const std::string& text)
+      : path_("/tmp/areq_fuzz_" + tag + "_" + std::to_string(::getpid()) + "." + ext) {
+    std::ofstream(path_, std::ios::binary | std::ios::trunc) << text;
+  }
+  ~TempFile() { std::remove(path_.c_str()); }
+  TempFile(const TempFile&) = delete;
+  TempFile& operator=(const TempFile&) = delete;
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
 
 }  // namespace areq::fuzz

@@ -10,9 +10,9 @@
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const auto [yaml, overrides] = areq::fuzz::split_at_nul(areq::fuzz::as_string(data, size));
-  const std::string path = areq::fuzz::write_temp("scenario", "yaml", yaml);
+  const areq::fuzz::TempFile file("scenario", "yaml", yaml);
   try {
-    const areq::ScenarioConfig config = areq::load_scenario(path, overrides);
+    const areq::ScenarioConfig config = areq::load_scenario(file.path(), overrides);
     (void)areq::scenario_to_yaml(config);
   } catch (const std::invalid_argument&) {
   } catch (const areq::IoError&) {  // a map_file that cannot be read

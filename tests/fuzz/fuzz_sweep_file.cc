@@ -14,9 +14,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const size_t nul = input.find('\0');
   const std::string yaml = input.substr(0, nul);
   const std::string json = nul == std::string::npos ? "" : input.substr(nul + 1);
-  const std::string path = areq::fuzz::write_temp("sweep", "yaml", yaml);
+  const areq::fuzz::TempFile file("sweep", "yaml", yaml);
   try {
-    (void)areq::load_sweep_file(path, "");
+    (void)areq::load_sweep_file(file.path(), "");
   } catch (const std::invalid_argument&) {
   }
   try {

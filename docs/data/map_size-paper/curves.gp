@@ -23,7 +23,7 @@ plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
      datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_tdl__env.size-16 (2 runs)', \
      datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
-     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (1 run)', \
+     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (2 runs)', \
      datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
      datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (2 runs)', \
      datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \
@@ -40,7 +40,7 @@ plot datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 7 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
      datafile index 7 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_tdl__env.size-16 (2 runs)', \
      datafile index 8 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
-     datafile index 8 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (1 run)', \
+     datafile index 8 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_tdl__env.size-12 (2 runs)', \
      datafile index 9 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
      datafile index 9 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_hints__env.size-20 (2 runs)', \
      datafile index 10 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#9467bd' notitle, \

@@ -21,7 +21,7 @@ set yrange [0:*]
 plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
      datafile index 0 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
      datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
-     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (2 runs)', \
+     datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (3 runs)', \
      datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
      datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (3 runs)', \
      datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
@@ -34,7 +34,7 @@ set yrange [-0.02:1.02]
 plot datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4' notitle, \
      datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#1f77b4' title 'areq (3 runs)', \
      datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
-     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (2 runs)', \
+     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'qplex (3 runs)', \
      datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
      datafile index 6 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (3 runs)', \
      datafile index 7 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \

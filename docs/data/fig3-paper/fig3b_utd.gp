@@ -23,7 +23,7 @@ plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 1 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
      datafile index 1 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_wo_re (3 runs)', \
      datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
-     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_wo_re_utd1 (2 runs)'
+     datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_wo_re_utd1 (3 runs)'
 
 # test_success_rate
 set title 'Test success rate'
@@ -34,6 +34,6 @@ plot datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#ff7f0e' notitle, \
      datafile index 4 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#ff7f0e' title 'areq_wo_re (3 runs)', \
      datafile index 5 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
-     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_wo_re_utd1 (2 runs)'
+     datafile index 5 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'areq_wo_re_utd1 (3 runs)'
 unset multiplot
 set output

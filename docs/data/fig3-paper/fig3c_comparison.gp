@@ -25,7 +25,7 @@ plot datafile index 0 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 2 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
      datafile index 2 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (3 runs)', \
      datafile index 3 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
-     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_vdn (2 runs)'
+     datafile index 3 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_vdn (3 runs)'
 
 # test_success_rate
 set title 'Test success rate'
@@ -38,6 +38,6 @@ plot datafile index 4 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#1f77b4'
      datafile index 6 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#2ca02c' notitle, \
      datafile index 6 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#2ca02c' title 'QMIX (areq_wo_re) (3 runs)', \
      datafile index 7 using 1:($2-$3):($2+$3) with filledcurves lc rgb '#d62728' notitle, \
-     datafile index 7 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_vdn (2 runs)'
+     datafile index 7 using 1:2 with linespoints lw 2 pt 7 ps 0.4 dt 1 lc rgb '#d62728' title 'areq_vdn (3 runs)'
 unset multiplot
 set output

@@ -74,6 +74,11 @@ void write_file_atomically(const std::string& path, const std::string& bytes) {
   }
 }
 
+bool is_existing_file(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::is_regular_file(path, ec);
+}
+
 std::string read_file(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw_io_error("cannot read", path, errno ? errno : ENOENT);

@@ -19,6 +19,9 @@ void fsync_path(const std::string& path);
 void rename_durably(const std::string& from, const std::string& to);
 // The whole file; an IoError naming it when it cannot be read.
 std::string read_file(const std::string& path);
+// Whether `path` is a regular file; false, never a throw, for a name the file system refuses
+// (e.g. one longer than NAME_MAX), so that the caller's "cannot open" error names it.
+bool is_existing_file(const std::string& path);
 // An IoError for `what` on `path` with strerror(errno_value).
 [[noreturn]] void throw_io_error(const std::string& what, const std::string& path, int errno_value);
 

@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/file_io.h"
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
 #include "env/strings.h"
@@ -156,13 +157,13 @@ YAML::Node load_yaml_file(const std::string& path) {
 std::string find_config_file(const std::string& name_or_path, const std::string& what,
                              const std::string& subdir = "") {
   if (is_config_path(name_or_path)) {
-    if (!fs::is_regular_file(name_or_path))
+    if (!is_existing_file(name_or_path))
       throw ConfigError("cannot open " + what + " file '" + name_or_path + "'");
     return name_or_path;
   }
   for (const auto& dir : config_dirs()) {
     const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
-    if (fs::is_regular_file(candidate)) return candidate.string();
+    if (is_existing_file(candidate)) return candidate.string();
   }
   const std::string list = what == "preset"     ? join(known_presets())
                            : what == "scenario" ? join(known_scenarios())

@@ -1,6 +1,7 @@
 // Scenario YAML loading and overrides (DESIGN §2; STYLE 4).
 #include "config/scenario_loader.h"
 
+#include "common/file_io.h"
 #include "config/yaml_values.h"
 #include "env/strings.h"
 
@@ -153,7 +154,8 @@ ScenarioConfig load_scenario_file(const std::string& path) {
   }
   if (!config.map_file.empty() && fs::path(config.map_file).is_relative()) {
     const fs::path beside = fs::path(path).parent_path() / config.map_file;
-    if (fs::exists(beside)) config.map_file = beside.string();
+    std::error_code ec;  // a name the file system refuses (e.g. too long) is simply not there
+    if (fs::exists(beside, ec)) config.map_file = beside.string();
   }
   return config;
 }
@@ -190,13 +192,13 @@ ScenarioConfig load_scenario(const std::string& name_or_path,
                              const std::vector<std::string>& overrides) {
   std::string path;
   if (is_config_path(name_or_path)) {
-    if (!fs::is_regular_file(name_or_path))
+    if (!is_existing_file(name_or_path))
       throw ConfigError("cannot open scenario file '" + name_or_path + "'");
     path = name_or_path;
   } else {
     for (const auto& dir : config_dirs()) {
       const fs::path candidate = fs::path(dir) / "scenarios" / (name_or_path + ".yaml");
-      if (fs::is_regular_file(candidate)) {
+      if (is_existing_file(candidate)) {
         path = candidate.string();
         break;
       }

@@ -9,6 +9,7 @@
 #include <map>
 #include <set>
 
+#include "common/file_io.h"
 #include "config/run_config.h"
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
@@ -172,14 +173,14 @@ std::string eval_file_name(int64_t episodes) { return "eval_" + std::to_string(e
 
 std::string find_sweep_file(const std::string& name_or_path) {
   if (is_config_path(name_or_path)) {
-    if (!fs::is_regular_file(name_or_path))
+    if (!is_existing_file(name_or_path))
       throw ConfigError("cannot open sweep file '" + name_or_path + "'");
     return name_or_path;
   }
   std::set<std::string> known;
   for (const auto& dir : config_dirs()) {
     const fs::path candidate = fs::path(dir) / "sweeps" / (name_or_path + ".yaml");
-    if (fs::is_regular_file(candidate)) return candidate.string();
+    if (is_existing_file(candidate)) return candidate.string();
     std::error_code ec;
     for (const auto& e : fs::directory_iterator(fs::path(dir) / "sweeps", ec))
       if (e.path().extension() == ".yaml") known.insert(e.path().stem().string());

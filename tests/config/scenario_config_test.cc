@@ -291,6 +291,17 @@ TEST(ScenarioConfig, BadYamlFiles) {
   // A float far outside int64's range (found by fuzzing: UBSan's out-of-range conversion).
   EXPECT_TRUE(contains(config_error([] { load_scenario("small", {"n_goals=4.2e104"}); }),
                        "n_goals = 4.2e104 is invalid: expected an integer"));
+  // A name longer than the file system allows (found by fuzzing: std::filesystem's status()
+  // threw "File name too long" past the loader). As a file: the usual error, naming it; as a
+  // relative map_file: kept as written, for the map reader to report.
+  const std::string too_long(300, 'a');
+  EXPECT_TRUE(contains(config_error([&] { load_scenario(too_long + ".yaml"); }),
+                       "cannot open scenario file '" + too_long + ".yaml'"));
+  EXPECT_TRUE(contains(config_error([&] { load_scenario(too_long); }),
+                       "unknown scenario '" + too_long + "'"));
+  const std::string long_map = write_yaml("map_file: " + too_long + ".txt\n", "_long_map");
+  EXPECT_EQ(load_scenario(long_map).map_file, too_long + ".txt");
+  std::remove(long_map.c_str());
   // An empty file gives the defaults, named after the file.
   const std::string empty = write_yaml("", "_empty");
   const ScenarioConfig c = load_scenario(empty);

@@ -79,6 +79,19 @@ TEST(RunConfig, UnknownScenarioListsTheKnownOnes) {
   }
 }
 
+// A preset or scenario name longer than the file system allows gives the usual errors, naming
+// it (std::filesystem's status() used to throw "File name too long" past the resolver).
+TEST(RunConfig, OverlongNamesGiveTheUsualErrors) {
+  const std::string too_long(300, 'p');
+  EXPECT_TRUE(contains(set_error(too_long, {}), "unknown preset '" + too_long + "'"));
+  EXPECT_TRUE(contains(set_error(too_long + ".yaml", {}),
+                       "cannot open preset file '" + too_long + ".yaml'"));
+  ConfigRequest r;
+  r.preset = "areq";
+  r.scenario = too_long;
+  EXPECT_TRUE(contains(load_error(r), "unknown scenario '" + too_long + "'"));
+}
+
 // The values configs/<preset>.yaml documents (DESIGN §4, paper §6).
 TEST(RunConfig, EveryPresetLoadsWithItsDocumentedValues) {
   struct Want {

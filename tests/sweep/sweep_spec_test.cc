@@ -201,6 +201,14 @@ TEST(SweepSpec, FileErrorsNameTheFileKeyAndValue) {
   EXPECT_NE(
       error_of([] { find_sweep_file("no_such_sweep"); }).find("unknown sweep 'no_such_sweep'"),
       std::string::npos);
+  // A name longer than the file system allows gives the same errors, naming it.
+  const std::string too_long(300, 's');
+  EXPECT_NE(error_of([&] { find_sweep_file(too_long); }).find("unknown sweep '" + too_long + "'"),
+            std::string::npos);
+  EXPECT_NE(error_of([&] {
+              find_sweep_file(too_long + ".yaml");
+            }).find("cannot open sweep file '" + too_long + ".yaml'"),
+            std::string::npos);
   // The list of known sweeps names fig3.
   EXPECT_NE(error_of([] { find_sweep_file("no_such_sweep"); }).find("fig3"), std::string::npos);
 

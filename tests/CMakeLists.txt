@@ -2,11 +2,15 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The main() of every test binary: a scratch folder per test process (common/test_main.cc).
+add_library(areq_test_main STATIC common/test_main.cc)
+target_link_libraries(areq_test_main PUBLIC GTest::gtest PRIVATE areq_options)
+
 # Each folder's *_test.cc files form one test binary.
 function(areq_test_binary name folder)
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cc)
   add_executable(${name} ${sources})
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main areq_options)
+  target_link_libraries(${name} PRIVATE ${ARGN} areq_test_main areq_options)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})  # "common/files.h"
   target_compile_definitions(${name} PRIVATE AREQ_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/data"
                                              AREQ_BINARY_DIR="${CMAKE_BINARY_DIR}")

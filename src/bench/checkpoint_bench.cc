@@ -45,7 +45,7 @@ int run_checkpoint_bench(const CheckpointBenchOptions& opt, std::ostream& out) {
   const EnvSpec spec = make_spec(config.env);
   const fs::path dir =
       opt.dir.empty() ? fs::temp_directory_path() / "areq_bench_checkpoint" : fs::path(opt.dir);
-  fs::create_directories(dir);
+  const bool made_dir = fs::create_directories(dir);
   QLearner learner(config, spec, run_device(config), config.seed);
   EpisodeBuffer buffer(spec, config.buffer_size);
   EpisodeRunner runner(config.env, 64, config.env_threads, train_seed(config));
@@ -100,6 +100,11 @@ int run_checkpoint_bench(const CheckpointBenchOptions& opt, std::ostream& out) {
     fs::remove(path);
   }
   fs::remove_all(nets);
+  if (made_dir) {
+    std::error_code
+        not_empty;  // a folder the bench made goes again, unless something else is in it
+    fs::remove(dir, not_empty);
+  }
   return 0;
 }
 

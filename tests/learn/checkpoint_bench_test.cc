@@ -1,14 +1,18 @@
 // `areq bench checkpoint` (src/bench/checkpoint_bench.cc; docs/training.md "Checkpoint sizes"):
 // the networks it measures are saved as a training run saves them, with Adam's two moments per
-// parameter in the optimizer file. Expected size from the parameter count: online + target
-// networks + two moments = 4 float32 copies of every parameter, plus the files' own overhead.
+// parameter in the optimizer file; it takes away what it wrote. Expected size from the parameter
+// count: online + target networks + two moments = 4 float32 copies of every parameter, plus the
+// files' own overhead.
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <vector>
 
 #include "bench/checkpoint_bench.h"
+#include "common/files.h"
 #include "config/run_config.h"
 #include "learn/q_learner.h"
 #include "run/trainer.h"
@@ -30,6 +34,7 @@ TEST(CheckpointBench, NetworksIncludeTheOptimizersMoments) {
   opt.scenario = "small";
   opt.episodes = {4, 8};
   opt.dir = ::testing::TempDir() + "checkpoint_bench_test";
+  std::filesystem::remove_all(opt.dir);
   std::ostringstream out;
   ASSERT_EQ(run_checkpoint_bench(opt, out), 0);
 
@@ -50,6 +55,25 @@ TEST(CheckpointBench, NetworksIncludeTheOptimizersMoments) {
     ++n;
   }
   EXPECT_EQ(n, 2);
+  // The bench made the folder and takes it away again with its files.
+  EXPECT_FALSE(std::filesystem::exists(opt.dir)) << opt.dir;
+}
+
+TEST(CheckpointBench, AFolderItDidNotMakeStaysWithWhatElseIsInIt) {
+  CheckpointBenchOptions opt;
+  opt.config = "areq";
+  opt.scenario = "small";
+  opt.episodes = {4};
+  opt.dir = ::testing::TempDir() + "checkpoint_bench_given";
+  std::filesystem::remove_all(opt.dir);
+  std::filesystem::create_directories(opt.dir);
+  test::write_text(std::filesystem::path(opt.dir) / "mine.txt", "kept");
+  std::ostringstream out;
+  ASSERT_EQ(run_checkpoint_bench(opt, out), 0);
+  std::vector<std::string> left;
+  for (const auto& entry : std::filesystem::directory_iterator(opt.dir))
+    left.push_back(entry.path().filename().string());
+  EXPECT_EQ(left, std::vector<std::string>{"mine.txt"});
 }
 
 }  // namespace

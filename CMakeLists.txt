@@ -66,7 +66,8 @@ target_compile_definitions(areq_config PRIVATE
 # bench/: benchmarks and the naive reference implementations they compare against.
 add_library(areq_bench STATIC
   src/bench/naive_observation.cc
-  src/bench/env_bench.cc)
+  src/bench/env_bench.cc
+  src/bench/gemm_check.cc)
 target_link_libraries(areq_bench PUBLIC areq_env areq_config PRIVATE areq_options)
 
 # viz/: learning curves (gnuplot as a subprocess) and episode replays (giflib GIF, offline HTML
@@ -179,7 +180,7 @@ if(NOT AREQ_ENV_ONLY)
     src/bench/pymarl_qmix.cc
     src/bench/learner_bench.cc
     src/bench/checkpoint_bench.cc)
-  target_link_libraries(areq_learner_bench PUBLIC areq_run PRIVATE areq_options)
+  target_link_libraries(areq_learner_bench PUBLIC areq_run PRIVATE areq_bench areq_options)
 endif()
 
 # app/: the `areq` command-line tool. Without LibTorch (AREQ_ENV_ONLY) it has the environment's

@@ -70,7 +70,7 @@ add_test(NAME sweep_archives
                  ${CMAKE_SOURCE_DIR})
 set_tests_properties(sweep_archives PROPERTIES LABELS sweep TIMEOUT 120)
 if(NOT AREQ_ENV_ONLY)
-  areq_test_binary(learn_tests learn areq_run areq_learner_bench)
+  areq_test_binary(learn_tests learn areq_run areq_learner_bench areq_bench)
   find_package(ZLIB REQUIRED)  # buffer_damage_test reseals mutated buffer.bin bodies
   target_link_libraries(learn_tests PRIVATE ZLIB::ZLIB)
   # The figure-3 sweep script at smoke scale: runs, skipping finished runs, resuming killed ones.

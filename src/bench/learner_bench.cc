@@ -7,10 +7,12 @@
 #include <chrono>
 #include <ctime>
 #include <functional>
+#include <iostream>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "bench/flops.h"
+#include "bench/gemm_check.h"
 #include "bench/pymarl_qmix.h"
 #include "config/run_config.h"
 #include "learn/q_learner.h"
@@ -148,6 +150,14 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
     if (bmm_variant) with_bmm = std::make_unique<QLearner>(config, spec, device, config.seed);
 
     const double gemm = sgemm_gflops(device);
+    // The same SGEMM on one BLAS thread, to see whether the threads had their cores.
+    GemmReadings readings;
+    readings.blas_threads = device.is_cpu() ? blas_threads() : 1;
+    readings.gflops = gemm;
+    if (readings.blas_threads > 1 && set_blas_threads(1)) {
+      readings.one_thread_gflops = sgemm_gflops(device);
+      set_blas_threads(readings.blas_threads);
+    }
     const double gflop = update_gflop(config, spec, B, T);
     QLearner naive(config, spec, device, config.seed);
     naive.set_per_step_forward(true);
@@ -180,6 +190,9 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
       });
     const std::vector<UpdateTimes> times = interleaved_medians(opt.warmup, opt.iters, variants);
     const double ms = times[0].wall_ms, cpu_ms = times[0].cpu_ms;
+    readings.gflops_after = sgemm_gflops(device);
+    const std::string warning = gemm_readings_warning(readings);
+    if (!warning.empty()) std::cerr << "areq bench learner: warning: " << warning << std::endl;
     if (!opt.profile.empty()) {
       torch::autograd::profiler::RecordProfile guard(opt.profile);
       learner.train(batch);
@@ -208,8 +221,11 @@ int run_learner_bench(const LearnerBenchOptions& opt, std::ostream& out) {
         {"gflop_per_update", gflop},
         {"gemm_gflops", gemm},
         {"gemm_size", sgemm_size(device)},
+        {"gemm_gflops_after", readings.gflops_after},
         {"achieved_gflops", gflop / (ms * 1e-3)},
         {"efficiency", gflop / (ms * 1e-3) / gemm}};
+    if (readings.one_thread_gflops > 0) line["gemm_gflops_one_thread"] = readings.one_thread_gflops;
+    if (!warning.empty()) line["gemm_warning"] = warning;
     size_t next = 1;
     if (padded_variant) {
       const UpdateTimes padded_t = times[next++];

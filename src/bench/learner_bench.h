@@ -4,10 +4,12 @@
 //    the whole network, as pymarl does), and
 //  - the pymarl-style QMIX update (bench/pymarl_qmix.h) on the same batch,
 // with the FLOPs counted from the layer shapes (bench/flops.h), a large SGEMM timed in the same
-// process and thread settings, and the efficiency = achieved / SGEMM rate. Each update is timed
-// both by the wall clock and by the process's CPU time (`cpu_ms_per_update`, `cpu_speedup_*`):
-// with one torch and one BLAS thread the CPU time is not stretched by other processes sharing
-// the cores, so A/B comparisons on a busy machine use it. One JSON line per config.
+// process and thread settings (also on one BLAS thread and after the updates, to warn when the
+// cores were not free: bench/gemm_check.h), and the efficiency = achieved / SGEMM rate. Each
+// update is timed both by the wall clock and by the process's CPU time (`cpu_ms_per_update`,
+// `cpu_speedup_*`): with one torch and one BLAS thread the CPU time is not stretched by other
+// processes sharing the cores, so A/B comparisons on a busy machine use it. One JSON line per
+// config.
 // --device cuda runs the learner, its per-step variant, the pymarl-style update and the SGEMM on
 // the GPU (each timed update ends with a device synchronisation); the batch is kept on the CPU,
 // as the trainer keeps it, so every update includes its copy to the device.

@@ -101,8 +101,8 @@ int run_checkpoint_bench(const CheckpointBenchOptions& opt, std::ostream& out) {
   }
   fs::remove_all(nets);
   if (made_dir) {
-    std::error_code
-        not_empty;  // a folder the bench made goes again, unless something else is in it
+    // A folder the bench made goes again, unless something else was put in it meanwhile.
+    std::error_code not_empty;
     fs::remove(dir, not_empty);
   }
   return 0;

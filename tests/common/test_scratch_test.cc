@@ -29,7 +29,7 @@ int rerun_self(const std::string& filter, const fs::path& parent, const fs::path
 
 }  // namespace
 
-TEST(TestScratch, TempFoldersAreThisProcesssOwnFolder) {
+TEST(TestScratch, TempFilesGoToAFolderOfThisProcessAlone) {
   const char* tmpdir = std::getenv("TMPDIR");
   ASSERT_NE(tmpdir, nullptr);
   const fs::path scratch = tmpdir;
@@ -48,7 +48,8 @@ TEST(TestScratch, APassingRunRemovesItsFolderAndAFailingOneKeepsIt) {
   const fs::path logs = areq::test::fresh_test_dir("areq_scratch_logs_");
 
   ASSERT_EQ(
-      rerun_self("TestScratch.TempFoldersAreThisProcesssOwnFolder", parent, logs / "pass.log"), 0)
+      rerun_self("TestScratch.TempFilesGoToAFolderOfThisProcessAlone", parent, logs / "pass.log"),
+      0)
       << areq::test::read_text(logs / "pass.log");
   EXPECT_TRUE(fs::is_empty(parent))
       << "a passing run left " << fs::directory_iterator(parent)->path();

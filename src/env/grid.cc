@@ -60,7 +60,8 @@ int header_int(const std::string& line, const std::string& key, const std::strin
 
 Grid parse_rows(const std::vector<std::string>& lines, size_t first, int rows, int cols,
                 const std::string& source, bool moving_ai) {
-  Grid grid(rows, cols);
+  // Every row is there with its width before the grid is allocated: a MovingAI header can claim
+  // up to 100000 x 100000 cells, and a file that holds fewer must not cost that memory.
   for (int r = 0; r < rows; ++r) {
     const int line_no = static_cast<int>(first) + r + 1;
     if (first + r >= lines.size()) {
@@ -73,6 +74,11 @@ Grid parse_rows(const std::vector<std::string>& lines, size_t first, int rows, i
                                   std::to_string(line.size()) + " characters, expected " +
                                   std::to_string(cols));
     }
+  }
+  Grid grid(rows, cols);
+  for (int r = 0; r < rows; ++r) {
+    const int line_no = static_cast<int>(first) + r + 1;
+    const std::string& line = lines[first + r];
     for (int c = 0; c < cols; ++c) {
       const char ch = line[c];
       bool blocked = false;

@@ -1,6 +1,8 @@
 // Fixed maps (parse_map, load_map_file, grid_from_strings in env/grid.h): the MovingAI and plain
-// text formats, errors that name the line, and scenarios with a map_file.
+// text formats, errors that name the line (before any memory is spent on the grid), and
+// scenarios with a map_file.
 #include <gtest/gtest.h>
+#include <sys/resource.h>
 
 #include <set>
 #include <stdexcept>
@@ -130,6 +132,29 @@ TEST(MapFile, MissingRowsNamesLine) {
   // One row too many: "extra line" on line 4 + height + 1.
   EXPECT_TRUE(contains(error_of([] { parse_map("type x\nheight 1\nwidth 1\nmap\n.\n.\n", "e"); }),
                        "e:6: extra line"));
+}
+
+// The process's peak resident memory in MB (ru_maxrss is in kB on Linux).
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return static_cast<double>(usage.ru_maxrss) / 1024.0;
+}
+
+// A header that claims far more rows than the file holds is refused before the grid is
+// allocated: 20000 x 20000 cells would be 400 MB (the bound is 100000 x 100000: 10 GB).
+TEST(MapFile, AHeaderClaimingMoreThanTheFileHoldsCostsNoMemory) {
+  const double before = peak_rss_mb();
+  const std::string row(20000, '.');
+  EXPECT_TRUE(contains(error_of([&] {
+                         parse_map("type octile\nheight 20000\nwidth 20000\nmap\n" + row + "\n",
+                                   "big");
+                       }),
+                       "big:6: expected 20000 map rows, the file ends after 1"));
+  EXPECT_TRUE(contains(
+      error_of([] { parse_map("type octile\nheight 20000\nwidth 20000\nmap\n..\n", "narrow"); }),
+      "narrow:5: row has 2 characters, expected 20000"));
+  EXPECT_LT(peak_rss_mb() - before, 100.0) << "peak memory grew from " << before << " MB";
 }
 
 TEST(MapFile, EmptyAndMissingFiles) {

@@ -11,7 +11,6 @@
 #include <set>
 #include <sstream>
 
-#include "common/file_io.h"
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
 #include "env/strings.h"
@@ -153,23 +152,9 @@ YAML::Node load_yaml_file(const std::string& path) {
   }
 }
 
-// A config file by path, or by name in the config folders (under `subdir`).
-std::string find_config_file(const std::string& name_or_path, const std::string& what,
-                             const std::string& subdir = "") {
-  if (is_config_path(name_or_path)) {
-    if (!is_existing_file(name_or_path))
-      throw ConfigError("cannot open " + what + " file '" + name_or_path + "'");
-    return name_or_path;
-  }
-  for (const auto& dir : config_dirs()) {
-    const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
-    if (is_existing_file(candidate)) return candidate.string();
-  }
-  const std::string list = what == "preset"     ? join(known_presets())
-                           : what == "scenario" ? join(known_scenarios())
-                                                : "";
-  throw ConfigError("unknown " + what + " '" + name_or_path + "': not a file, and not one of [" +
-                    list + "]");
+// configs/default.yaml, by name in the config folders.
+std::string default_config_file() {
+  return find_config_file("default", "config", "", [] { return std::vector<std::string>{}; });
 }
 
 // Applies an env: mapping to a scenario.
@@ -195,20 +180,13 @@ void read_all_fields(RunConfig& config, const YAML::Node& merged,
 }  // namespace
 
 std::vector<std::string> known_presets() {
-  std::vector<std::string> out;
-  for (const auto& dir : config_dirs()) {
-    std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(dir, ec))
-      if (entry.path().extension() == ".yaml" && entry.path().stem() != "default")
-        out.push_back(entry.path().stem().string());
-  }
-  std::sort(out.begin(), out.end());
-  out.erase(std::unique(out.begin(), out.end()), out.end());
+  std::vector<std::string> out = known_configs("");
+  out.erase(std::remove(out.begin(), out.end(), "default"), out.end());
   return out;
 }
 
 RunConfig load_run_config(const ConfigRequest& request) {
-  const std::string default_path = find_config_file("default", "config");
+  const std::string default_path = default_config_file();
   const YAML::Node base = load_yaml_file(default_path);
   YAML::Node merged;
   std::vector<std::string> sources(fields().size(), default_path);
@@ -230,7 +208,7 @@ RunConfig load_run_config(const ConfigRequest& request) {
   };
 
   if (!request.preset.empty()) {
-    const std::string path = find_config_file(request.preset, "preset");
+    const std::string path = find_config_file(request.preset, "preset", "", known_presets);
     const YAML::Node preset = load_yaml_file(path);
     for (const auto& item : preset) {
       const std::string key = yaml_key(item.first, path);
@@ -254,7 +232,8 @@ RunConfig load_run_config(const ConfigRequest& request) {
   RunConfig config;
   read_all_fields(config, merged, sources, default_path);
   // The scenario layer, then every env: mapping, then --set env.KEY=VALUE.
-  const std::string scenario_path = find_config_file(config.scenario, "scenario", "scenarios");
+  const std::string scenario_path =
+      find_config_file(config.scenario, "scenario", "scenarios", known_scenarios);
   config.env = load_scenario_file(scenario_path);
   for (const auto& [map, src] : env_layers) apply_env_map(config.env, map, src);
   for (const std::string& o : env_sets) apply_scenario_override(config.env, o);
@@ -286,7 +265,7 @@ RunConfig load_resolved_config(const std::string& path,
   for (const Field& f : fields())
     if (!merged[f.key]) missing.push_back(&f);
   if (!missing.empty()) {
-    const YAML::Node base = load_yaml_file(find_config_file("default", "config"));
+    const YAML::Node base = load_yaml_file(default_config_file());
     for (const Field* f : missing) {
       merged[f->key] = base[f->key];
       if (keys_from_defaults) keys_from_defaults->push_back(f->key);

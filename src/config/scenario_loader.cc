@@ -168,16 +168,34 @@ bool is_config_path(const std::string& s) {
   return s.find('/') != std::string::npos || ends_with(".yaml") || ends_with(".yml");
 }
 
-std::vector<std::string> known_scenarios() {
+std::vector<std::string> known_configs(const std::string& subdir) {
   std::vector<std::string> known;
   for (const auto& dir : config_dirs()) {
     std::error_code ec;
-    for (const auto& entry : fs::directory_iterator(fs::path(dir) / "scenarios", ec))
+    for (const auto& entry : fs::directory_iterator(fs::path(dir) / subdir, ec))
       if (entry.path().extension() == ".yaml") known.push_back(entry.path().stem().string());
   }
   std::sort(known.begin(), known.end());
   known.erase(std::unique(known.begin(), known.end()), known.end());
   return known;
+}
+
+std::vector<std::string> known_scenarios() { return known_configs("scenarios"); }
+
+std::string find_config_file(const std::string& name_or_path, const std::string& what,
+                             const std::string& subdir,
+                             const std::function<std::vector<std::string>()>& known) {
+  if (is_config_path(name_or_path)) {
+    if (!is_existing_file(name_or_path))
+      throw ConfigError("cannot open " + what + " file '" + name_or_path + "'");
+    return name_or_path;
+  }
+  for (const auto& dir : config_dirs()) {
+    const fs::path candidate = fs::path(dir) / subdir / (name_or_path + ".yaml");
+    if (is_existing_file(candidate)) return candidate.string();
+  }
+  throw ConfigError("unknown " + what + " '" + name_or_path + "': not a file, and not one of [" +
+                    join(known()) + "]");
 }
 
 std::vector<std::string> config_dirs() {
@@ -190,23 +208,7 @@ std::vector<std::string> config_dirs() {
 
 ScenarioConfig load_scenario(const std::string& name_or_path,
                              const std::vector<std::string>& overrides) {
-  std::string path;
-  if (is_config_path(name_or_path)) {
-    if (!is_existing_file(name_or_path))
-      throw ConfigError("cannot open scenario file '" + name_or_path + "'");
-    path = name_or_path;
-  } else {
-    for (const auto& dir : config_dirs()) {
-      const fs::path candidate = fs::path(dir) / "scenarios" / (name_or_path + ".yaml");
-      if (is_existing_file(candidate)) {
-        path = candidate.string();
-        break;
-      }
-    }
-  }
-  if (path.empty())
-    throw ConfigError("unknown scenario '" + name_or_path + "': not a file, and not one of [" +
-                      join(known_scenarios()) + "]");
+  const std::string path = find_config_file(name_or_path, "scenario", "scenarios", known_scenarios);
   ScenarioConfig config = load_scenario_file(path);
   for (const auto& o : overrides) apply_scenario_override(config, o);
   validate_scenario(config, path);

@@ -4,6 +4,7 @@
 // overrides use the same declarations.
 #pragma once
 
+#include <functional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,8 +40,19 @@ bool is_config_path(const std::string& name_or_path);
 // Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the source tree's
 // configs/ (compiled in).
 std::vector<std::string> config_dirs();
+// Names of the YAML files in `subdir` of the config folders ("" for the folders themselves),
+// sorted, each once.
+std::vector<std::string> known_configs(const std::string& subdir);
 // Names of the scenario files (configs/scenarios/*.yaml) in the config folders, sorted.
 std::vector<std::string> known_scenarios();
+
+// The YAML file that `name_or_path` names: the path itself when is_config_path() (a ConfigError
+// "cannot open WHAT file '...'" when it is not a file), else NAME.yaml in `subdir` of the first
+// config folder that has it (a ConfigError "unknown WHAT 'NAME': not a file, and not one of
+// [...]" listing `known()` otherwise). Presets, scenarios and sweeps are all found this way.
+std::string find_config_file(const std::string& name_or_path, const std::string& what,
+                             const std::string& subdir,
+                             const std::function<std::vector<std::string>()>& known);
 
 // `name_or_path` is a YAML file path or the name of a file in configs/scenarios/. Unknown names
 // are an error listing the known ones. The result is validated.

@@ -9,7 +9,6 @@
 #include <map>
 #include <set>
 
-#include "common/file_io.h"
 #include "config/run_config.h"
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
@@ -172,21 +171,7 @@ std::vector<SweepClaim> read_claims(const YAML::Node& node, const std::string& w
 std::string eval_file_name(int64_t episodes) { return "eval_" + std::to_string(episodes) + ".csv"; }
 
 std::string find_sweep_file(const std::string& name_or_path) {
-  if (is_config_path(name_or_path)) {
-    if (!is_existing_file(name_or_path))
-      throw ConfigError("cannot open sweep file '" + name_or_path + "'");
-    return name_or_path;
-  }
-  std::set<std::string> known;
-  for (const auto& dir : config_dirs()) {
-    const fs::path candidate = fs::path(dir) / "sweeps" / (name_or_path + ".yaml");
-    if (is_existing_file(candidate)) return candidate.string();
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(fs::path(dir) / "sweeps", ec))
-      if (e.path().extension() == ".yaml") known.insert(e.path().stem().string());
-  }
-  throw ConfigError("unknown sweep '" + name_or_path + "': not a file, and not one of [" +
-                    join(std::vector<std::string>(known.begin(), known.end())) + "]");
+  return find_config_file(name_or_path, "sweep", "sweeps", [] { return known_configs("sweeps"); });
 }
 
 SweepSpec load_sweep_file(const std::string& path, const std::string& scale) {

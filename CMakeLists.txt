@@ -1,6 +1,7 @@
 # areq: attention-based randomized ensemble multi-agent Q-learning on the GAP environment.
 cmake_minimum_required(VERSION 3.18)
-project(areq LANGUAGES CXX)
+# The one version of the C++ tool and the Python package (pyproject.toml reads it from here).
+project(areq VERSION 0.3.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -14,11 +15,34 @@ option(AREQ_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(AREQ_ENV_ONLY "Build only the environment and config libraries and their tests (no LibTorch, no CLI)" OFF)
 option(AREQ_BUILD_TESTS "Build the tests" ON)
 option(AREQ_FUZZ "Build the libFuzzer targets (clang; with AREQ_ENV_ONLY; scripts/fuzz.sh)" OFF)
+option(AREQ_PYTHON_ONLY "Build only the Python extension and the libraries it needs (pip install)"
+       OFF)
+option(AREQ_DEPS_FROM_PYTHON
+       "Take pybind11, yaml-cpp and nlohmann_json from the Python packages of Python3_EXECUTABLE"
+       OFF)
+
+list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
+if(AREQ_DEPS_FROM_PYTHON)
+  include(python_package_deps)  # before the find_package calls: their prefixes come first
+endif()
 
 find_package(Threads REQUIRED)
 find_package(yaml-cpp REQUIRED)
-find_package(nlohmann_json REQUIRED)
-find_package(CLI11 REQUIRED)
+# yaml-cpp 0.8 exports yaml-cpp::yaml-cpp, 0.7 (Debian 12) plain yaml-cpp. A name that is no
+# target would become a bare -lyaml-cpp and link whichever copy the linker finds first.
+if(TARGET yaml-cpp::yaml-cpp)
+  set(AREQ_YAML_CPP yaml-cpp::yaml-cpp)
+elseif(TARGET yaml-cpp)
+  set(AREQ_YAML_CPP yaml-cpp)
+else()
+  message(FATAL_ERROR "yaml-cpp at ${yaml-cpp_DIR} defines neither target yaml-cpp::yaml-cpp nor "
+                      "yaml-cpp")
+endif()
+if(NOT TARGET nlohmann_json::nlohmann_json)  # python_package_deps.cmake may have made it
+  find_package(nlohmann_json REQUIRED)
+endif()
+message(STATUS "yaml-cpp: ${yaml-cpp_DIR} (${yaml-cpp_VERSION}); nlohmann_json: "
+               "${nlohmann_json_DIR}${AREQ_NLOHMANN_JSON_INCLUDE_DIR}")
 
 # Warnings and sanitizers as per-target options (STYLE 11).
 add_library(areq_options INTERFACE)
@@ -59,9 +83,20 @@ target_link_libraries(areq_env PUBLIC areq_common Threads::Threads nlohmann_json
 # config/: YAML configs and overrides.
 add_library(areq_config STATIC src/config/yaml_values.cc src/config/scenario_loader.cc
                                src/config/run_config.cc)
-target_link_libraries(areq_config PUBLIC areq_env yaml-cpp PRIVATE areq_options)
-target_compile_definitions(areq_config PRIVATE
-  AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
+target_link_libraries(areq_config PUBLIC areq_env ${AREQ_YAML_CPP} PRIVATE areq_options)
+if(NOT AREQ_PYTHON_ONLY)  # an installed package has its own copy of configs/scenarios
+  target_compile_definitions(areq_config PRIVATE
+    AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
+endif()
+
+# pip install (pyproject.toml): the extension and the three libraries above, nothing else.
+if(AREQ_PYTHON_ONLY)
+  set(AREQ_PYTHON ON CACHE STRING "Build the Python package areq: AUTO, ON or OFF" FORCE)
+  add_subdirectory(src/python)
+  return()
+endif()
+
+find_package(CLI11 REQUIRED)
 
 # bench/: benchmarks and the naive reference implementations they compare against.
 add_library(areq_bench STATIC
@@ -91,7 +126,7 @@ add_library(areq_viz STATIC
   src/viz/replay_gif.cc
   src/viz/replay_html.cc
   ${CMAKE_CURRENT_BINARY_DIR}/generated/viewer_template.cc)
-target_link_libraries(areq_viz PUBLIC areq_env PRIVATE yaml-cpp GIF::GIF areq_options)
+target_link_libraries(areq_viz PUBLIC areq_env PRIVATE ${AREQ_YAML_CPP} GIF::GIF areq_options)
 
 # plan/: the reference solvers (centralized planner, greedy heuristic; issue 5), no LibTorch.
 add_library(areq_plan STATIC
@@ -115,7 +150,7 @@ add_library(areq_sweep STATIC
   src/sweep/sweep_archive.cc
   src/sweep/backends.cc)
 target_link_libraries(areq_sweep PUBLIC areq_config areq_viz nlohmann_json::nlohmann_json
-                                 PRIVATE yaml-cpp areq_options)
+                                 PRIVATE ${AREQ_YAML_CPP} areq_options)
 
 if(NOT AREQ_ENV_ONLY)
   find_package(Torch REQUIRED)

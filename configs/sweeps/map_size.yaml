@@ -1,9 +1,11 @@
-# Where the paper's observation suffices (docs/results.md, the section of that name): the best
-# setting with the paper's observation (areq_tdl) and with move hints added (areq_hints) on the
-# default scenario (4 agents, 10 goals) at map sizes 20 (the default), 16 and 12, 2 seeds each.
+# Where the paper's observation suffices (docs/results.md, the section of that name): the paper's
+# AREQ (areq), the best setting with the paper's observation (areq_tdl) and with move hints added
+# (areq_hints) on the default scenario (4 agents, 10 goals) at map sizes 20 (the default), 16 and
+# 12, 2 seeds each.
 # Run:  build/areq sweep run --sweep map_size --scale paper [--backend slurm ...]
+# (areq at 20 is fig3's areq; only its 12 and 16 runs:  --presets areq --grid 'env.size=[12, 16]')
 name: map_size
-presets: [areq_hints, areq_tdl]
+presets: [areq, areq_hints, areq_tdl]
 seeds: 2
 grid: {env.size: [20, 16, 12]}
 # Checkpoints hold the replay buffer, so that a preempted and resumed run has exactly the

@@ -9,14 +9,48 @@ Their spaces are ``gymnasium.spaces`` when gymnasium is importable, else the pla
 ``areq._spaces`` (exported here as ``areq.Box``, ``areq.Dict``, ...). See docs/python.md.
 """
 
+import glob
 import json
 import os
+import re
+import sys
+import sysconfig
 import warnings
 from typing import Any, Dict as TDict, List, Optional
 
 import numpy as np
 
-from . import _core, _spaces
+
+def _core_import_error(error: ImportError) -> str:
+    """Why ``areq._core`` did not load, in one line: an extension built for another interpreter,
+    none at all, or the extension's own message (e.g. its NumPy check)."""
+    here = os.path.dirname(os.path.abspath(__file__))
+    suffix = sysconfig.get_config_var("EXT_SUFFIX") or ".so"
+    running = f"CPython {sys.version.split()[0]} ({sys.executable})"
+    rebuild = (
+        "build it for this one with `pip install .` in the areq source tree (or scripts/build.sh "
+        f"build -DPython3_EXECUTABLE={sys.executable})"
+    )
+    built = sorted(os.path.basename(p) for p in glob.glob(os.path.join(here, "_core*.so")))
+    if not built:
+        return f"areq._core is missing from {here}, running {running}: {rebuild}"
+    if not any(name == "_core" + suffix for name in built):
+        tags = [re.match(r"_core\.cpython-(\d)(\d+)", name) for name in built]  # cpython-311
+        versions = [f"{t.group(1)}.{t.group(2)}" for t in tags if t]
+        for_what = f"CPython {', '.join(versions)}" if versions else ", ".join(built)
+        return (
+            f"areq._core in {here} is built for {for_what} ({', '.join(built)}), and this is "
+            f"{running}: {rebuild}"
+        )
+    return str(error)
+
+
+try:
+    from . import _core
+except ImportError as _error:
+    raise ImportError(_core_import_error(_error)) from None
+
+from . import _spaces
 from ._spaces import Box, Dict, Discrete, MultiDiscrete
 
 try:
@@ -36,6 +70,8 @@ else:  # EnvPool keeps the same API as a plain class
     _VectorEnv = object
     _NEXT_STEP = "NextStep"  # the value of gymnasium.vector.AutoresetMode.NEXT_STEP
 
+__version__ = _core.__version__
+
 __all__ = [
     "Box",
     "Dict",
@@ -52,9 +88,12 @@ __all__ = [
 
 derive_seed = _core.derive_seed
 
-# Scenario files shipped inside an installed package (`cmake --install`); absent in the build tree,
-# where the source tree's configs/ (compiled into _core) is found instead.
+# Scenario files shipped inside an installed package (`pip install`, `cmake --install`), searched
+# before the source tree's (compiled into a CMake build's _core) by Python and C++ alike; absent in
+# the build tree.
 _PACKAGED_CONFIG_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "configs")
+if os.path.isdir(_PACKAGED_CONFIG_DIR):
+    _core.set_installed_config_dir(_PACKAGED_CONFIG_DIR)
 
 
 # ---- scenarios ------------------------------------------------------------------------------
@@ -74,13 +113,7 @@ def find_scenario(name_or_path: str) -> str:
     """
     if _core.is_config_path(name_or_path):
         return name_or_path
-    dirs = list(_core.config_dirs())
-    if os.path.isdir(_PACKAGED_CONFIG_DIR):
-        # Before the compiled-in source tree (the last entry when it is set): the installed
-        # package's own copy matches its code.
-        n_user = 1 + (1 if os.environ.get("AREQ_CONFIG_DIR") else 0)
-        dirs.insert(n_user, _PACKAGED_CONFIG_DIR)
-    for d in dirs:
+    for d in _core.config_dirs():
         path = os.path.join(d, "scenarios", name_or_path + ".yaml")
         if os.path.isfile(path):
             return path

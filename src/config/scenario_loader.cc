@@ -198,10 +198,20 @@ std::string find_config_file(const std::string& name_or_path, const std::string&
                     join(known()) + "]");
 }
 
+namespace {
+std::string& installed_config_dir() {
+  static std::string dir;
+  return dir;
+}
+}  // namespace
+
+void set_installed_config_dir(const std::string& dir) { installed_config_dir() = dir; }
+
 std::vector<std::string> config_dirs() {
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("AREQ_CONFIG_DIR"); env && *env) dirs.emplace_back(env);
   dirs.emplace_back("configs");
+  if (!installed_config_dir().empty()) dirs.push_back(installed_config_dir());
   if (std::string(AREQ_SOURCE_CONFIG_DIR).size() > 0) dirs.emplace_back(AREQ_SOURCE_CONFIG_DIR);
   return dirs;
 }

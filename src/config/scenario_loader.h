@@ -37,9 +37,12 @@ ScenarioConfig load_scenario_file(const std::string& path);
 // called `areq` in the working directory (the binary, say) never hides the preset `areq`.
 bool is_config_path(const std::string& name_or_path);
 
-// Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the source tree's
-// configs/ (compiled in).
+// Folders searched for named configs, in order: $AREQ_CONFIG_DIR, ./configs, the installed
+// configs/ (set_installed_config_dir; an installed Python package's own copy), the source tree's
+// configs/ (compiled in; none in a pip-built package).
 std::vector<std::string> config_dirs();
+// The installed copy of configs/ that config_dirs() lists third ("" for none, the default).
+void set_installed_config_dir(const std::string& dir);
 // Names of the YAML files in `subdir` of the config folders ("" for the folders themselves),
 // sorted, each once.
 std::vector<std::string> known_configs(const std::string& subdir);

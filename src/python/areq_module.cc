@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <limits>
 #include <memory>
 #include <mutex>
@@ -57,7 +58,7 @@ YAML::Node to_yaml(const py::handle& value, const std::string& key, const std::s
     return seq;
   }
   throw py::type_error(source + ": " + key + " = " + py::repr(v).cast<std::string>() + " (" +
-                       py::str(v.get_type().attr("__name__")).cast<std::string>() +
+                       py::str(py::type::handle_of(v).attr("__name__")).cast<std::string>() +
                        ") is invalid: expected a number, a string, a list or None");
 }
 
@@ -142,6 +143,50 @@ py::list cells_list(const std::vector<Cell>& cells) {
   py::list out;
   for (const Cell& c : cells) out.append(py::make_tuple(c.row, c.col));
   return out;
+}
+
+// A read-only array of `shape` over the elements at `data` (C order, strides from the dtype),
+// kept alive by `owner`: the pool's views, and the NumPy check's probe.
+template <typename T>
+py::array readonly_view(const T* data, std::vector<py::ssize_t> shape, const py::capsule& owner) {
+  py::array a(py::dtype::of<T>(), shape, {}, data, owner);
+  a.attr("setflags")(py::arg("write") = false);
+  return a;
+}
+
+// NumPy check. pybind11 reads NumPy's C structures at run time, with the layouts of the NumPy it
+// knows: before 2.12 that is NumPy 1's, and under NumPy 2 (which moved the item size) the arrays
+// it builds get all-zero strides, every entry reading as the first, with no error. So the import
+// refuses that combination by version, and then proves the array path on a known 2 x 3 probe:
+// strides, item size and values, as NumPy itself reads them.
+void check_numpy(const py::module_& numpy) {
+  const std::string version = py::str(numpy.attr("__version__"));
+  const int numpy_major = std::atoi(version.c_str());
+  const std::string pybind11 = std::to_string(PYBIND11_VERSION_MAJOR) + "." +
+                               std::to_string(PYBIND11_VERSION_MINOR) + "." +
+                               std::to_string(PYBIND11_VERSION_PATCH);
+  const bool pybind11_knows_numpy2 =
+      PYBIND11_VERSION_MAJOR > 2 || (PYBIND11_VERSION_MAJOR == 2 && PYBIND11_VERSION_MINOR >= 12);
+  const std::string rebuild =
+      "reinstall areq with `pip install .` in the source tree (it builds with pybind11 >= 2.12 "
+      "from the package index), or use NumPy 1 (pip install 'numpy<2')";
+  if (numpy_major >= 2 && !pybind11_knows_numpy2) {
+    throw py::import_error("areq._core was built with pybind11 " + pybind11 +
+                           ", which reads NumPy 1's arrays only, and this is NumPy " + version +
+                           ": " + rebuild);
+  }
+  static const float probe[6] = {0.5f, 1.5f, 2.5f, 3.5f, 4.5f, 5.5f};
+  py::capsule no_owner(probe, [](void*) {});
+  const py::array a = readonly_view(probe, {2, 3}, no_owner);
+  const std::string got = py::str(numpy.attr("asarray")(a).attr("tolist")());
+  const std::string expected = "[[0.5, 1.5, 2.5], [3.5, 4.5, 5.5]]";
+  if (a.itemsize() != 4 || a.strides(0) != 12 || a.strides(1) != 4 || got != expected) {
+    throw py::import_error("areq._core (pybind11 " + pybind11 +
+                           ") builds wrong arrays under NumPy " + version +
+                           ": a 2 x 3 float32 probe reads " + got + " with strides (" +
+                           std::to_string(a.strides(0)) + ", " + std::to_string(a.strides(1)) +
+                           "), expected " + expected + " with strides (12, 4): " + rebuild);
+  }
 }
 
 // A fresh array of `shape`, filled with a copy of the elements at `data`.
@@ -307,9 +352,7 @@ class PyEnvPool {
 
   template <typename T>
   static py::array view(const T* data, std::vector<py::ssize_t> shape, const py::capsule& owner) {
-    py::array a(py::dtype::of<T>(), shape, {}, data, owner);
-    a.attr("setflags")(py::arg("write") = false);
-    return a;
+    return readonly_view(data, std::move(shape), owner);
   }
   static py::array view_as_bool(const uint8_t* data, py::ssize_t size, const py::capsule& owner) {
     py::array a(py::dtype::of<bool>(), {size}, {}, data, owner);
@@ -391,12 +434,19 @@ class PyEnvPool {
 PYBIND11_MODULE(_core, m) {
   using namespace areq;
   m.doc() = "areq._core: C++ bindings of the GAP environment (use the `areq` package instead)";
+  check_numpy(py::module_::import("numpy"));
+  m.attr("__version__") = AREQ_VERSION;
+  m.attr("built_for_python") = AREQ_BUILT_FOR_PYTHON;
+  m.attr("pybind11_version") = std::to_string(PYBIND11_VERSION_MAJOR) + "." +
+                               std::to_string(PYBIND11_VERSION_MINOR) + "." +
+                               std::to_string(PYBIND11_VERSION_PATCH);
 
   m.def("derive_seed", &derive_seed, py::arg("base"), py::arg("stream"), py::arg("index"),
         "Seed of item `index` of stream `stream` under `base` (env j, episode e of a pool with "
         "seed s plays derive_seed(s, j, e))");
   m.def("is_config_path", &is_config_path, py::arg("name_or_path"));
   m.def("config_dirs", &config_dirs);
+  m.def("set_installed_config_dir", &set_installed_config_dir, py::arg("dir"));
   m.def("scenario_keys", &scenario_keys);
   m.def(
       "scenario_yaml",

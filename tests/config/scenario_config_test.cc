@@ -3,13 +3,16 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <string>
 #include <vector>
 
+#include "common/files.h"
 #include "config/scenario_loader.h"
 #include "config/yaml_values.h"
 #include "env/gap_env.h"
@@ -307,6 +310,32 @@ TEST(ScenarioConfig, BadYamlFiles) {
   const ScenarioConfig c = load_scenario(empty);
   EXPECT_EQ(c.n_agents, ScenarioConfig{}.n_agents);
   std::remove(empty.c_str());
+}
+
+// An installed copy of configs/ (an installed Python package's, set_installed_config_dir) comes
+// after ./configs and before the source tree's: its scenarios load by name and are listed in the
+// unknown-name message; unset, they are neither.
+TEST(ScenarioConfig, InstalledConfigDirIsSearchedAndListed) {
+  namespace fs = std::filesystem;
+  const fs::path dir = test::fresh_test_dir("installed_configs_");
+  fs::create_directories(dir / "scenarios");
+  fs::copy_file(fs::path(AREQ_TEST_DATA_DIR) / ".." / ".." / "configs" / "scenarios" / "small.yaml",
+                dir / "scenarios" / "only_installed.yaml");
+  const std::vector<std::string> dirs_before = config_dirs();
+  set_installed_config_dir(dir.string());
+  const std::vector<std::string> dirs = config_dirs();
+  ASSERT_EQ(dirs.size(), dirs_before.size() + 1);
+  const auto cwd = std::find(dirs.begin(), dirs.end(), std::string("configs"));
+  ASSERT_NE(cwd, dirs.end());
+  ASSERT_NE(cwd + 1, dirs.end());
+  EXPECT_EQ(*(cwd + 1), dir.string());
+  EXPECT_EQ(load_scenario("only_installed").n_agents, 2);  // small.yaml's
+  EXPECT_TRUE(contains(config_error([] { load_scenario("nope"); }), "only_installed"));
+
+  set_installed_config_dir("");
+  EXPECT_EQ(config_dirs(), dirs_before);
+  EXPECT_TRUE(contains(config_error([] { load_scenario("only_installed"); }),
+                       "unknown scenario 'only_installed'"));
 }
 
 }  // namespace

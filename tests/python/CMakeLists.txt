@@ -28,7 +28,12 @@ else()
 endif()
 message(STATUS "Python tests: run by ${test_python}")
 
+# An interpreter of the module's CPython version with NumPy >= 2 for test_numpy2.py (scripts/test.sh
+# makes one); unset, that suite is skipped.
+set(AREQ_NUMPY2_PYTHON "" CACHE FILEPATH
+    "A python of the module's version with NumPy >= 2, for tests/python/test_numpy2.py")
 set(python_test_env
+  AREQ_NUMPY2_PYTHON=${AREQ_NUMPY2_PYTHON}
   PYTHONPATH=${CMAKE_BINARY_DIR}/python
   AREQ_BIN=$<TARGET_FILE:areq>
   AREQ_BUILD_DIR=${CMAKE_BINARY_DIR}

@@ -168,19 +168,26 @@ def test_views_outlive_the_pool_object():
     np.testing.assert_array_equal(view, expected)
 
 
-def test_values_match_the_single_env_api_with_auto_reset():
+@pytest.mark.parametrize("copy", [False, True])
+def test_values_match_the_single_env_api_with_auto_reset(copy):
     """Env j of the pool plays derive_seed(seed, j, e) for e = 0, 1, ...: a GapEnv given that
     episode seed and the same actions produces the same observations, state, rewards and flags;
     on the step after an episode ends the pool reports the next episode's first observation,
-    reward 0, both flags False and is_first True (its actions are ignored)."""
+    reward 0, both flags False and is_first True (its actions are ignored). Every one of the 13
+    arrays is compared element by element, as views (copy=False) and as copies; under a NumPy
+    whose arrays the extension built wrong (all-zero strides) every entry would read as the
+    first."""
     seed, B = 11, 3
-    pool = areq.EnvPool("default", num_envs=B, num_threads=2, seed=seed, episode_limit=20)
+    pool = areq.EnvPool("default", num_envs=B, num_threads=2, seed=seed, episode_limit=20,
+                        copy=copy)
     singles = [areq.GapEnv("default", episode_limit=20) for _ in range(B)]
     episode = [0] * B
     rng = np.random.default_rng(5)
 
     def check_env(j, result, obs_single, reward=0.0, terminated=False, truncated=False):
         obs, rewards, terms, truncs, info = result
+        every = OBS_KEYS + INFO_KEYS + ["reward", "terminated", "truncated"]
+        assert sorted(all_arrays(result)) == sorted(every)
         for i, name in enumerate(singles[j].possible_agents):
             for key in OBS_KEYS:
                 np.testing.assert_array_equal(obs[key][j, i], obs_single[name][key],

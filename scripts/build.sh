@@ -6,7 +6,12 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 dir="${1:-build}"
 shift || true
-cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "$@" >/dev/null
+launcher=()
+if command -v ccache >/dev/null; then  # scripts/setup.sh installs it; the pip builds share it
+  launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+fi
+cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "${launcher[@]}" \
+  "$@" >/dev/null
 if [ -n "${AREQ_TARGETS:-}" ]; then
   # shellcheck disable=SC2086  # a list of target names
   cmake --build "$dir" -j "$(nproc)" --target ${AREQ_TARGETS}

@@ -21,6 +21,7 @@ PACKAGES=(
   python3-venv python3-torch  # the .venv step below; torch: examples/supersuit_dqn.py
   slurm-wlm munge             # scripts/slurm_local.sh: the single-node Slurm of the tests
   clang libclang-rt-14-dev zlib1g-dev  # scripts/fuzz.sh (libFuzzer); buffer.bin's deflate
+  ccache                      # shares compiles between the CMake builds and the pip builds
 )
 
 main_only=false
@@ -65,4 +66,22 @@ if [ "$venv" != none ] && [ "$main_only" = false ]; then
 print(f"gymnasium {g.__version__}, pettingzoo {p.__version__}, supersuit {s.__version__},",
       f"numpy {n.__version__}")'
   echo "setup: $venv ready: $("$venv/bin/python" -c "$versions")"
+fi
+
+# ---- .venv-numpy2: the extension's NumPy check under NumPy 2 (tests/python/test_numpy2.py) -------
+# A pyenv CPython of Debian's python3 version (same extension ABI tag) with the index's NumPy 2;
+# the Debian build's extension (pybind11 2.10) must refuse to load there. Skipped, with a
+# message, where pyenv has no such version.
+numpy2_venv="$root/.venv-numpy2"
+if [ "$venv" != none ] && [ "$main_only" = false ] && [ ! -x "$numpy2_venv/bin/python" ]; then
+  minor=$(/usr/bin/python3 -c 'import sys; print("%d.%d" % sys.version_info[:2])')
+  pyenv_python=$(ls -d "${PYENV_ROOT:-$HOME/.pyenv}"/versions/"$minor".*/bin/python3 2>/dev/null |
+                 sort -V | tail -1 || true)
+  if [ -n "$pyenv_python" ]; then
+    "$pyenv_python" -m venv "$numpy2_venv"
+    "$numpy2_venv/bin/python" -m pip install --quiet --disable-pip-version-check numpy==2.4.6
+    echo "setup: $numpy2_venv ready: $("$numpy2_venv/bin/python" -c 'import sys, numpy; print(sys.version.split()[0], "numpy", numpy.__version__)')"
+  else
+    echo "setup: no pyenv CPython $minor: skipping $numpy2_venv (test_numpy2.py will be skipped)"
+  fi
 fi

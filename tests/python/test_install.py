@@ -80,6 +80,8 @@ def test_cmake_installed_package_imports_and_finds_its_scenarios(build_dir, tmp_
         " 'agents': len(obs)}))\n"
     )
     rc, err, out = import_areq(sys.executable, package.parent, tmp_path, code)
+    if rc != 0 and "reads NumPy 1's arrays only" in err:  # its refusal: test_numpy2.py
+        pytest.skip(f"areq-skip: {build_dir}'s extension does not load under this NumPy: {err}")
     assert rc == 0, err
     got = json.loads(out)
     assert got["file"] == str(package / "__init__.py")

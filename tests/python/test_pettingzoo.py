@@ -38,6 +38,15 @@ OPTIONS = {
 CASES = [(s, o) for s in SCENARIOS for o in OPTIONS]
 # The one warning the suites may raise: reset(options={"options": 1}), ignored by design.
 EXPECTED = re.compile(r"GapEnv.reset\(\): ignoring unknown options \['options'\]")
+# PettingZoo 1.27 (the newest for Python 3.10; 1.28 needs 3.11) has api_test warn about any Dict
+# observation with these two texts, which 1.28 no longer emits (docs/python.md "Dependencies").
+PETTINGZOO_VERSION = tuple(int(x) for x in pettingzoo.__version__.split(".")[:2])
+if PETTINGZOO_VERSION < (1, 28):
+    EXPECTED = re.compile(
+        EXPECTED.pattern + r"|^Observation is not a NumPy array$"
+        r"|^Observation space for each agent probably should be gymnasium\.spaces\.box or "
+        r"gymnasium\.spaces\.discrete$"
+    )
 
 
 class no_other_warnings:

@@ -1,5 +1,7 @@
-# The paper's default GAP scenario (ICCAS 2023 §4, §6): 4 agents collect 10 goals on a
-# PRIMAL2-style maze of size 20 (side 2*floor(20/2)+3 = 23) within 50 steps.
+# The default GAP scenario. The paper's values (ICCAS 2023 §4.1-4.3, §6): 10 goals, an 11x11
+# view, 50 steps, the reward weights, PRIMAL2's maze generator. This project's choices, where
+# the paper gives none: 4 agents, size 20 (side 2*floor(20/2)+3 = 23) and the wall settings
+# below. docs/results.md, "The setting".
 name: default
 n_agents: 4
 n_goals: 10

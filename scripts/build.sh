@@ -9,6 +9,8 @@ shift || true
 launcher=()
 if command -v ccache >/dev/null; then  # scripts/setup.sh installs it; the pip builds share it
   launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+  # Paths relative to the source tree, so that clones in other folders (CI's) share the cache.
+  export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 fi
 cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE="${CMAKE_BUILD_TYPE:-Release}" "${launcher[@]}" \
   "$@" >/dev/null

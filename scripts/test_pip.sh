@@ -16,7 +16,10 @@ venvs="${AREQ_PIP_VENVS:-$root/build-pip/venvs}"
 versions=("$@")
 [ ${#versions[@]} -gt 0 ] || versions=(3.12)
 pyenv_root="${PYENV_ROOT:-$HOME/.pyenv}"
-command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER=ccache
+# ccache (scripts/setup.sh) with paths relative to the source tree: clones in other folders share
+if command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+fi
 
 for version in "${versions[@]}"; do
   venv_options=()

@@ -15,7 +15,10 @@ work="$root/build-pip/wheel-py$version"
 python=$(ls -d "${PYENV_ROOT:-$HOME/.pyenv}"/versions/"$version".*/bin/python3 2>/dev/null |
          sort -V | tail -1 || true)
 [ -n "$python" ] || { echo "test_wheel: no pyenv CPython $version" >&2; exit 2; }
-command -v ccache >/dev/null && export CMAKE_CXX_COMPILER_LAUNCHER=ccache
+# ccache (scripts/setup.sh) with paths relative to the source tree: clones in other folders share
+if command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+fi
 rm -rf "$work"
 mkdir -p "$work"
 "$python" -m venv "$work/tools"

@@ -42,15 +42,17 @@ std::vector<std::string> run_groups(const std::vector<std::string>& run_dirs) {
 
 // The values of `group` for a claim: its runs in the sweep and, of the finished ones, the test
 // success at the claim's point.
+// With `last` > 1, each run's value is its mean over the `last` evaluations up to there.
 GroupValues group_values(const SweepFile& sweep, const std::vector<RunMetrics>& finished,
-                         const std::string& group, int64_t at_t_env) {
+                         const std::string& group, int64_t at_t_env, int last = 1) {
   GroupValues g;
   g.group = group;
   for (const SweepRun& r : sweep.runs) g.expected_runs += run_name_without_seed(r.name) == group;
   for (const RunMetrics& run : finished) {
     if (run.preset != group) continue;
     ++g.finished_runs;
-    const double value = success_at(run, at_t_env);
+    const double value =
+        last > 1 ? mean_success_before(run, at_t_env, last) : success_at(run, at_t_env);
     if (std::isnan(value)) continue;
     g.values.push_back(value);
   }
@@ -157,16 +159,20 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
   write_file_atomically(path.string(), table);
   out << "summary: " << path.string() << "\n" << table << std::flush;
   if (sweep.claims.empty()) return 0;
-  std::vector<ClaimResult> results;
+  std::vector<ClaimReport> results;
   for (const SweepClaim& claim : sweep.claims) {
     int64_t at_t_env = 0;  // same_steps: where the claim's preset's runs end
     if (claim.same_steps)
       for (const SweepRun& r : sweep.runs)
         if (run_name_without_seed(r.name) == claim.preset) at_t_env = std::max(at_t_env, r.t_max);
-    std::vector<GroupValues> groups = {group_values(sweep, runs, claim.preset, at_t_env)};
-    for (const std::string& other : claim.than)
-      groups.push_back(group_values(sweep, runs, other, at_t_env));
-    results.push_back(check_claim(claim, groups, at_t_env));
+    ClaimReport report;
+    for (int last : {1, 3}) {
+      std::vector<GroupValues> groups = {group_values(sweep, runs, claim.preset, at_t_env, last)};
+      for (const std::string& other : claim.than)
+        groups.push_back(group_values(sweep, runs, other, at_t_env, last));
+      (last == 1 ? report.final_values : report.last_three) = check_claim(claim, groups, at_t_env);
+    }
+    results.push_back(report);
   }
   const std::string measure =
       sweep.eval_episodes > 0
@@ -178,8 +184,9 @@ int write_report(const std::string& sweep_dir, std::ostream& out, const std::str
   write_file_atomically(claims_path.string(), claims);
   out << "claims: " << claims_path.string() << "\n";
   for (size_t i = 0; i < results.size(); ++i)
-    out << "  " << i + 1 << ". " << verdict_text(results[i].verdict) << ": "
-        << results[i].claim.claim << "\n";
+    out << "  " << i + 1 << ". " << verdict_text(results[i].final_values.verdict) << ": "
+        << results[i].final_values.claim.claim
+        << " (last three evaluations: " << verdict_text(results[i].last_three.verdict) << ")\n";
   out << std::flush;
   return 0;
 }

@@ -30,9 +30,9 @@ grep -q "'(b) UTD (smoke)'" "$out/fig3b_utd.gp" || fail "panel b has no title"
 grep -q 'areq_wo_re_utd1 (1 run)' "$out/fig3b_utd.gp" || fail "panel b lacks the UTD-1 run"
 grep -q '^| areq | 1 | 800 |' "$out/summary.md" || fail "summary: $(cat "$out/summary.md")"
 grep -q '^| areq_wo_re_utd1 | 1 | 1600 |' "$out/summary.md" || fail "summary lacks the UTD-1 run"
-# The paper's five claim checks, one seed each: none can tell; the ensemble claim reads the
+# The paper's five claim checks, one seed each: none is supported; the ensemble claim reads the
 # UTD-1 run at areq's 800 env steps, not at its own end.
-[ "$(grep -c '^  [1-5]\. cannot tell: ' "$out/first.txt")" = 5 ] || fail "claims: $(cat "$out/first.txt")"
+[ "$(grep -c '^  [1-5]\. not supported: .*(last three evaluations: not supported)$' "$out/first.txt")" = 5 ] || fail "claims: $(cat "$out/first.txt")"
 grep -qF "first evaluation at or after 800 env steps" "$out/claims.md" || fail "claims.md: $(cat "$out/claims.md")"
 grep -q '^| areq_wo_re_utd1 | 1 of 1 | ' "$out/claims.md" || fail "claims.md lacks the UTD-1 run"
 

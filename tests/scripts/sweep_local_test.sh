@@ -120,7 +120,8 @@ grep -q '/areq_tdl__env.size-16__seed0 ' "$tmp/narrow.txt" || fail "narrowed gri
 
 # A sweep file with claims: claims.md holds each claim's values and verdict (docs/cluster.md
 # "Claims"): areq_vdn's 0.80 / 0.81 / 0.82 lie above qplex's three 0.5 (p = 1/20), and
-# qplex's spread (none) is not above areq_vdn's.
+# qplex's spread (none) is below areq_vdn's, which contradicts "steadier". The last three
+# evaluations (0, s, s) give means 0.533-0.547 against 0.333: the same verdicts.
 cat >"$tmp/claims.yaml" <<'YAML'
 presets: [areq_vdn, qplex]
 seeds: 3
@@ -132,8 +133,10 @@ YAML
 out4="$tmp/s4"
 "$areq" sweep run --sweep "$tmp/claims.yaml" --jobs 2 --out "$out4" --areq "$fake" \
   >"$tmp/claims.txt" || fail "claims sweep: $(cat "$tmp/claims.txt")"
-grep -q '^  1\. holds: VDN beats QPLEX$' "$tmp/claims.txt" || fail "claims: $(cat "$tmp/claims.txt")"
-grep -q '^  2\. does not hold: VDN is steadier$' "$tmp/claims.txt" || fail "claims: $(cat "$tmp/claims.txt")"
+grep -q '^  1\. holds: VDN beats QPLEX (last three evaluations: holds)$' "$tmp/claims.txt" ||
+  fail "claims: $(cat "$tmp/claims.txt")"
+grep -q '^  2\. contradicted: VDN is steadier (last three evaluations: contradicted)$' \
+  "$tmp/claims.txt" || fail "claims: $(cat "$tmp/claims.txt")"
 grep -qF '| areq_vdn | 3 of 3 | 0.800 / 0.810 / 0.820 | 0.810 ± 0.010 |' "$out4/claims.md" ||
   fail "claims.md: $(cat "$out4/claims.md")"
 grep -qF 'p = 0.050' "$out4/claims.md" || fail "claims.md: $(cat "$out4/claims.md")"
@@ -144,7 +147,7 @@ grep -qF 'p = 0.050' "$out4/claims.md" || fail "claims.md: $(cat "$out4/claims.m
 grep -q "^6 of 6 runs archived in $tmp/a4\$" "$tmp/archive.txt" || fail "archive: $(cat "$tmp/archive.txt")"
 [ -z "$(find "$tmp/a4" -name checkpoints)" ] || fail "the archive holds checkpoints"
 "$areq" sweep report "$tmp/a4" >"$tmp/archive_report.txt" || fail "report of the archive"
-grep -q '^  1\. holds: VDN beats QPLEX$' "$tmp/archive_report.txt" || fail "archive report: $(cat "$tmp/archive_report.txt")"
+grep -q '^  1\. holds: VDN beats QPLEX (last three evaluations: holds)$' "$tmp/archive_report.txt" || fail "archive report: $(cat "$tmp/archive_report.txt")"
 cmp -s "$out4/claims.md" "$tmp/a4/claims.md" || fail "claims.md differs: $(diff "$out4/claims.md" "$tmp/a4/claims.md")"
 "$areq" sweep run --sweep "$tmp/claims.yaml" --jobs 2 --out "$tmp/a4" --areq "$fake" >"$tmp/a4run.txt" ||
   fail "sweep run into the archive: $(cat "$tmp/a4run.txt")"

@@ -118,6 +118,7 @@ add_library(areq_viz STATIC
   src/viz/subprocess.cc
   src/viz/gnuplot_curves.cc
   src/viz/run_summary.cc
+  src/viz/run_provenance.cc
   src/viz/replay_episodes.cc
   src/viz/indexed_image.cc
   src/viz/bitmap_font.cc
@@ -200,9 +201,17 @@ if(NOT AREQ_ENV_ONLY)
   target_link_libraries(areq_learn PUBLIC areq_nn areq_env areq_config PRIVATE ZLIB::ZLIB
                                                                               areq_options)
   # run/: training loop, evaluation, metrics, checkpoints (DESIGN §4-5).
+  # provenance.json's commit (cmake/git_commit.cmake, at every build; rewritten only on change).
+  add_custom_target(areq_git_commit
+    COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR}
+            -DOUT=${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.h -P
+            ${CMAKE_CURRENT_SOURCE_DIR}/cmake/git_commit.cmake
+    BYPRODUCTS ${CMAKE_CURRENT_BINARY_DIR}/generated/git_commit.h
+    COMMENT "" VERBATIM)
   add_library(areq_run STATIC
     src/run/episode_runner.cc
     src/run/metrics_log.cc
+    src/run/provenance.cc
     src/run/trainer.cc
     src/run/trainer_state.cc
     src/run/run_lock.cc
@@ -210,6 +219,10 @@ if(NOT AREQ_ENV_ONLY)
     src/run/cpu_contention.cc)
   # areq_viz: the trainer refreshes curves.png after each evaluation (viz/gnuplot_curves.h).
   target_link_libraries(areq_run PUBLIC areq_learn areq_viz ${CMAKE_DL_LIBS} PRIVATE areq_options)
+  add_dependencies(areq_run areq_git_commit)
+  target_include_directories(areq_run PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+  target_compile_definitions(areq_run PRIVATE AREQ_VERSION="${PROJECT_VERSION}"
+                                              AREQ_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
   add_library(areq_learner_bench STATIC
     src/bench/flops.cc
     src/bench/pymarl_qmix.cc

@@ -21,6 +21,7 @@
 #include "sweep/sweep_spec.h"
 #include "sweep/sweep_store.h"
 #include "sweep/sweep_task.h"
+#include "viz/run_provenance.h"
 #include "viz/subprocess.h"
 
 namespace areq {
@@ -276,6 +277,16 @@ int run_plan_or_run(const SweepArgs& a, bool run) {
   return code != 0 ? code : report;
 }
 
+// The build of a run's last provenance.json entry (viz/run_provenance.h), or why there is none.
+std::string last_build(const std::string& run_dir) {
+  try {
+    const std::vector<nlohmann::json> entries = read_provenance(run_dir);
+    return entries.empty() ? std::string("(not recorded)") : build_text(entries.back());
+  } catch (const ConfigError& e) {
+    return std::string("? (") + e.what() + ")";
+  }
+}
+
 int run_status(const SweepArgs& a) {
   const std::string out = a.dir;
   std::vector<std::string> names;
@@ -344,6 +355,8 @@ int run_status(const SweepArgs& a) {
         if (!s.log.empty()) line << "  (log: " << s.log << ")";
         break;
     }
+    if (s.phase == RunPhase::kDone || s.phase == RunPhase::kRunning)
+      line << "  built by " << last_build(run_dir_of(out, names[i]));
     std::cout << line.str() << "\n";
   }
   std::cout << names.size() << " runs: " << counts[0] << " done, " << counts[1] << " running, "

@@ -23,6 +23,7 @@
 #include "plan/test_episodes.h"  // the test seed stream, shared with `areq plan`
 #include "run/cpu_contention.h"
 #include "run/metrics_log.h"
+#include "run/provenance.h"
 #include "run/threads.h"
 #include "viz/gnuplot_curves.h"
 
@@ -332,6 +333,7 @@ RoundSummary Trainer::run() {
     governor = std::make_unique<BlasThreadGovernor>(blas_threads());
   TrainerState& st = state_;
   const bool resumed = st.t_env > 0 || st.rounds > 0;
+  append_provenance(run_dir_, provenance_entry(config_, st.t_env));
   MetricsLog log(run_dir_, MetricsLog::default_columns(), resumed ? st.last_test_t : -1);
   if (options_.progress) {
     std::cerr << "areq train: " << config_.name << " on " << config_.env.name << ", seed "

@@ -7,13 +7,15 @@
 #include "env/scenario.h"
 #include "sweep/run_folder.h"
 #include "sweep/sweep_store.h"
+#include "viz/run_provenance.h"
 
 namespace areq {
 
 namespace fs = std::filesystem;
 
 std::vector<std::string> archived_run_files(int64_t eval_episodes) {
-  std::vector<std::string> files = {"config.yaml", "metrics.csv", "final_eval.json", kAttemptsFile};
+  std::vector<std::string> files = {"config.yaml", "metrics.csv", "final_eval.json",
+                                    kProvenanceFile, kAttemptsFile};
   if (eval_episodes > 0) files.push_back(eval_file_name(eval_episodes));
   files.push_back(kDoneMarker);
   return files;

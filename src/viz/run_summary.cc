@@ -1,6 +1,7 @@
 // Per-preset summary of run folders (see run_summary.h).
 #include "viz/run_summary.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -11,6 +12,7 @@
 
 #include "common/json_integer.h"
 #include "viz/curves.h"
+#include "viz/run_provenance.h"
 
 namespace areq {
 
@@ -20,6 +22,7 @@ struct RunFinal {
   double t_env = 0, success = 0, goals = 0, first_reach = -1, wall = -1, wall_to_reach = -1;
   int eval_episodes = 0;  // final_eval.json (0: none)
   double eval_success = 0, eval_goals = 0;
+  std::string build;  // the build of provenance.json's last entry ("" without one)
 };
 
 void read_final_eval(const std::string& dir, RunFinal& f) {
@@ -78,6 +81,10 @@ RunFinal final_values(const RunMetrics& run, double threshold) {
     }
   read_wall_times(run, f);
   read_final_eval(run.dir, f);
+  if (!run.dir.empty()) {
+    const std::vector<nlohmann::json> provenance = read_provenance(run.dir);
+    if (!provenance.empty()) f.build = build_text(provenance.back());
+  }
   return f;
 }
 
@@ -108,6 +115,14 @@ std::string final_eval_cell(const PresetSummary& p) {
   return cell + " (" + notes + ")";
 }
 
+// "9a49ba101f Release (2), not recorded (1)": each build of the runs with its run count.
+std::string builds_cell(const PresetSummary& p) {
+  std::string cell;
+  for (const auto& [build, count] : p.builds)
+    cell += (cell.empty() ? "" : ", ") + build + " (" + std::to_string(count) + ")";
+  return cell;
+}
+
 }  // namespace
 
 std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, double threshold) {
@@ -126,6 +141,13 @@ std::vector<PresetSummary> summarize_runs(const std::vector<RunMetrics>& runs, d
     p.runs = static_cast<int>(finals[k].size());
     std::vector<double> success, goals, reach, t_env, wall, wall_to_reach, eval_success, eval_goals;
     for (const RunFinal& f : finals[k]) {
+      const std::string build = f.build.empty() ? "not recorded" : f.build;
+      auto b = std::find_if(p.builds.begin(), p.builds.end(),
+                            [&](const auto& x) { return x.first == build; });
+      if (b == p.builds.end())
+        p.builds.emplace_back(build, 1);
+      else
+        ++b->second;
       success.push_back(f.success), goals.push_back(f.goals), t_env.push_back(f.t_env);
       if (f.first_reach >= 0) reach.push_back(f.first_reach);
       if (f.wall_to_reach >= 0) wall_to_reach.push_back(f.wall_to_reach);
@@ -160,8 +182,8 @@ std::string summary_markdown(const std::vector<PresetSummary>& rows, double thre
   const std::string th = decimal_text(threshold, 2);
   s << "| preset | runs | final t_env | test success (final) | goals found (final) | "
     << "runs reaching " << th << " | env steps to first " << th << " (mean) | wall time to first "
-    << th << " (mean) | wall time (mean) | test success, final_eval.json |\n"
-    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
+    << th << " (mean) | wall time (mean) | test success, final_eval.json | built by |\n"
+    << "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |\n";
   for (const PresetSummary& p : rows) {
     s << "| " << p.preset << " | " << p.runs << " | " << decimal_text(p.final_t_env_mean, 0)
       << " | " << decimal_text(p.success_mean, 3) << " ± " << decimal_text(p.success_std, 3)
@@ -169,7 +191,7 @@ std::string summary_markdown(const std::vector<PresetSummary>& rows, double thre
       << p.reached << "/" << p.runs << " | "
       << (p.reached > 0 ? decimal_text(p.first_reach_mean, 0) : std::string("—")) << " | "
       << minutes(p.wall_to_reach_mean_s) << " | " << minutes(p.wall_time_mean_s) << " | "
-      << final_eval_cell(p) << " |\n";
+      << final_eval_cell(p) << " | " << builds_cell(p) << " |\n";
   }
   return s.str();
 }
@@ -190,6 +212,7 @@ std::string summary_json_lines(const std::vector<PresetSummary>& rows, double th
                         {"wall_time_s_to_first_reach_mean", nullptr},
                         {"t_env_first_reach_mean", nullptr},
                         {"final_eval_runs", p.final_eval_runs},
+                        {"builds", builds_cell(p)},
                         {"final_eval_episodes", p.final_eval_episodes},
                         {"final_eval_success_rate_mean", nullptr},
                         {"final_eval_success_rate_std", nullptr},

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "viz/run_metrics.h"
@@ -31,6 +32,9 @@ struct PresetSummary {
   int final_eval_episodes = 0;  // the runs' episode count; -1 when they differ
   double final_eval_success_mean = 0, final_eval_success_std = 0;
   double final_eval_goals_mean = 0;
+  // The builds that trained the runs (provenance.json's last entry, viz/run_provenance.h), each
+  // with its number of runs, in order of first appearance; "not recorded" for runs without one.
+  std::vector<std::pair<std::string, int>> builds;
 };
 
 // Groups `runs` by preset (in order of first appearance). Throws std::invalid_argument naming the

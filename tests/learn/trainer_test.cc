@@ -4,6 +4,7 @@
 // newest checkpoint is found by number; a new run refuses a folder that holds a run.
 #include <gtest/gtest.h>
 #include <torch/torch.h>
+#include <torch/version.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -424,6 +425,62 @@ TEST(TrainerResume, AFinishedRunExtendsToANewBudget) {
   EXPECT_GE(after.value(after.rows.size() - 1, "t_env"), 800);
   EXPECT_GT(after.value(after.rows.size() - 1, "updates"),
             before.value(before.rows.size() - 1, "updates"));
+  fs::remove_all(dir);
+}
+
+// provenance.json (run/provenance.h): one entry per start of the run, the first at t_env 0 and a
+// resume's at its checkpoint, each with this build (version, commit, build type, the LibTorch
+// headers and the library actually loaded), the host and the threads in force, so a resume with
+// other threads says so; a damaged file stops the resume with a message naming it.
+TEST(TrainerProvenance, EachStartAppendsTheBuildHostAndThreads) {
+  RunConfig config = tiny_config(
+      "areq_vdn", {"t_max=200", "batch_size_run=2", "test_interval=200", "log_interval=200",
+                   "save_interval=200", "embed_dim=16", "rnn_hidden_dim=16"});
+  const fs::path dir = test_dir();
+  Trainer(config, dir.string(), false, TrainerOptions{false}).run();
+  const int64_t t_end = checkpoint_steps(dir).back();
+  RunConfig longer = load_resolved_config((dir / "config.yaml").string());
+  apply_resume_overrides({"t_max=400", "env_threads=2"}, longer);
+  Trainer(longer, dir.string(), /*resume=*/true, TrainerOptions{false}).run();
+
+  const nlohmann::json entries = read_json(dir / "provenance.json");
+  ASSERT_TRUE(entries.is_array());
+  ASSERT_EQ(entries.size(), 2u) << entries.dump();
+  EXPECT_EQ(entries[0].at("t_env").get<int64_t>(), 0);
+  EXPECT_EQ(entries[1].at("t_env").get<int64_t>(), t_end);
+  EXPECT_EQ(entries[0].at("env_threads").get<int>(), 1);
+  EXPECT_EQ(entries[1].at("env_threads").get<int>(), 2);
+  for (const nlohmann::json& e : entries) {
+    EXPECT_EQ(e.at("torch_threads").get<int>(), 1);
+    EXPECT_EQ(e.at("blas_threads_setting").get<int>(), 1);
+    EXPECT_EQ(e.at("host_cores").get<unsigned>(), std::thread::hardware_concurrency());
+    EXPECT_EQ(e.at("libtorch_headers").get<std::string>(),
+              std::to_string(TORCH_VERSION_MAJOR) + "." + std::to_string(TORCH_VERSION_MINOR) +
+                  "." + std::to_string(TORCH_VERSION_PATCH));
+    const std::string library = e.at("libtorch_library").get<std::string>();
+    EXPECT_TRUE(fs::is_regular_file(library)) << library;
+    EXPECT_NE(fs::path(library).filename().string().find("torch"), std::string::npos) << library;
+    const std::string commit = e.at("commit").get<std::string>();
+    EXPECT_TRUE(
+        commit == "unknown" ||
+        (commit.size() == 40 && commit.find_first_not_of("0123456789abcdef") == std::string::npos))
+        << commit;
+    EXPECT_FALSE(e.at("build_type").get<std::string>().empty());
+    EXPECT_FALSE(e.at("areq_version").get<std::string>().empty());
+    EXPECT_FALSE(e.at("started_at").get<std::string>().empty());
+  }
+
+  test::write_text(dir / "provenance.json", "[{\"commit\": \"abc\"");  // cut short
+  RunConfig again = load_resolved_config((dir / "config.yaml").string());
+  apply_resume_overrides({"t_max=600"}, again);
+  try {
+    Trainer(again, dir.string(), /*resume=*/true, TrainerOptions{false}).run();
+    FAIL() << "a damaged provenance.json was accepted";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find((dir / "provenance.json").string() + " is not a JSON"),
+              std::string::npos)
+        << e.what();
+  }
   fs::remove_all(dir);
 }
 

@@ -46,6 +46,10 @@ else
   mkdir -p "$out"
   echo "$seed $tmax" >"$out/fake_run"
   echo "name: $preset" >"$out/config.yaml"
+  # provenance.json as train writes it (run/provenance.h), for areq_vdn's runs only
+  [ "$preset" != areq_vdn ] ||
+    echo '[{"commit": "0123456789abcdef0123456789abcdef01234567", "build_type": "Release"}]' \
+      >"$out/provenance.json"
   echo "t_env,test_success_rate,test_goals_found_mean" >"$out/metrics.csv"
   echo "0,0,0" >>"$out/metrics.csv"
   t=0
@@ -75,7 +79,7 @@ FAKE_FAIL_SEED=1 "${sweep[@]}" >"$tmp/first.txt" || code=$?
 for r in areq__seed0 qplex__seed0; do [ -e "$out/$r/DONE" ] || fail "$r not DONE"; done
 [ "$(wc -l <"$out/areq__seed1/sweep_attempts.jsonl")" = 2 ] || fail "areq__seed1 not tried twice"
 "$areq" sweep status "$out" >"$tmp/status1.txt"
-grep -q '^areq__seed0   done  t_env 1600/1600  test success 0.5$' "$tmp/status1.txt" ||
+grep -q '^areq__seed0   done  t_env 1600/1600  test success 0.5  built by (not recorded)$' "$tmp/status1.txt" ||
   fail "status of a done run: $(cat "$tmp/status1.txt")"
 grep -qF "areq__seed1   failed  exit 74, the same failure twice (exit 74): areq: error: disk full  (log: $out/logs/areq__seed1.log)" \
   "$tmp/status1.txt" || fail "status of a failed run: $(cat "$tmp/status1.txt")"
@@ -140,12 +144,20 @@ grep -q '^  2\. contradicted: VDN is steadier (last three evaluations: contradic
 grep -qF '| areq_vdn | 3 of 3 | 0.800 / 0.810 / 0.820 | 0.810 ± 0.010 |' "$out4/claims.md" ||
   fail "claims.md: $(cat "$out4/claims.md")"
 grep -qF 'p = 0.050' "$out4/claims.md" || fail "claims.md: $(cat "$out4/claims.md")"
+# The builds behind the runs: provenance.json's, or "not recorded" (qplex's fake runs have none).
+grep -qF '| 0123456789 Release (3) |' "$out4/summary.md" || fail "summary.md: $(cat "$out4/summary.md")"
+grep -qF '| not recorded (3) |' "$out4/summary.md" || fail "summary.md: $(cat "$out4/summary.md")"
+"$areq" sweep status "$out4" >"$tmp/status4.txt"
+grep -q '^areq_vdn__seed2  done  .*  built by 0123456789 Release$' "$tmp/status4.txt" ||
+  fail "status with provenance: $(cat "$tmp/status4.txt")"
 
 # An archive (docs/cluster.md "Archiving") holds no checkpoints, reports the same verdicts, and
 # a sweep run into it trains nothing.
 "$areq" sweep archive "$out4" --out "$tmp/a4" >"$tmp/archive.txt" || fail "archive: $(cat "$tmp/archive.txt")"
 grep -q "^6 of 6 runs archived in $tmp/a4\$" "$tmp/archive.txt" || fail "archive: $(cat "$tmp/archive.txt")"
 [ -z "$(find "$tmp/a4" -name checkpoints)" ] || fail "the archive holds checkpoints"
+cmp -s "$out4/areq_vdn__seed0/provenance.json" "$tmp/a4/areq_vdn__seed0/provenance.json" ||
+  fail "the archive lacks provenance.json"
 "$areq" sweep report "$tmp/a4" >"$tmp/archive_report.txt" || fail "report of the archive"
 grep -q '^  1\. holds: VDN beats QPLEX (last three evaluations: holds)$' "$tmp/archive_report.txt" || fail "archive report: $(cat "$tmp/archive_report.txt")"
 cmp -s "$out4/claims.md" "$tmp/a4/claims.md" || fail "claims.md differs: $(diff "$out4/claims.md" "$tmp/a4/claims.md")"

@@ -232,7 +232,10 @@ class GapEnv(_ParallelEnv):
             self._episode += 1
         self._core.reset(_check_seed(episode_seed, "options['episode_seed']"))
         self.agents = list(self.possible_agents)
-        return self._observations(), {a: {} for a in self.agents}
+        # The keys of step()'s infos, so that consumers that build their specs from the first
+        # reset (TorchRL's PettingZooWrapper) see them.
+        infos = {a: {"collided": False, "goals_collected": 0, "collisions": 0} for a in self.agents}
+        return self._observations(), infos
 
     def step(self, actions: TDict[str, int]):
         """One joint step; returns (observations, rewards, terminations, truncations, infos).
@@ -505,3 +508,8 @@ def save_records(path: str, records: List[Dict[str, Any]]) -> None:
     """Writes episode records as a .jsonl file the C++ tools and the viewer read. Every record
     is checked first; the file appears only when complete (written to PATH.tmp, renamed)."""
     _core.save_records_json(os.fspath(path), [json.dumps(r) for r in records])
+
+
+# `import areq` makes the PettingZoo environment module available as `areq.gap_v0`, as
+# `import pettingzoo.butterfly` does for its environments (it imports GapEnv from here).
+from . import gap_v0  # noqa: E402

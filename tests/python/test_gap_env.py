@@ -1,10 +1,13 @@
 """areq.GapEnv beyond the step rules (DESIGN §7; docs/python.md "One environment"): render modes,
 observations as arrays (0-d for local_goals_count), per-agent space objects, and pickling (what
 copy.deepcopy, multiprocessing and SuperSuit's concat_vec_envs_v1 do): a copy taken mid-episode
-continues exactly as the original. Needs neither gymnasium nor pettingzoo."""
+continues exactly as the original; reset() infos with step()'s keys; `areq.gap_v0` after
+`import areq`. Needs neither gymnasium nor pettingzoo."""
 
 import copy
 import pickle
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -91,3 +94,24 @@ def test_copy_before_reset():
     twin.reset()
     env.reset()
     np.testing.assert_array_equal(twin.state(), env.state())
+
+
+def test_reset_infos_have_the_keys_of_step_infos():
+    env = areq.GapEnv("small")
+    _, infos = env.reset(seed=3)
+    assert sorted(infos) == sorted(env.possible_agents)
+    assert all(i == {"collided": False, "goals_collected": 0, "collisions": 0}
+               for i in infos.values())
+    _, _, _, _, step_infos = env.step({a: 0 for a in env.agents})
+    for agent in env.possible_agents:
+        assert set(step_infos[agent]) == set(infos[agent])
+        assert {type(v) for v in step_infos[agent].values()} == {type(v) for v in
+                                                                  infos[agent].values()}
+
+
+def test_import_areq_makes_gap_v0_available():
+    code = ("import areq; e = areq.gap_v0.parallel_env('small', max_cycles=9); "
+            "print(e.spec['episode_limit'])")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         check=True).stdout
+    assert out.strip() == "9"

@@ -1,6 +1,6 @@
-// A run folder's provenance.json (docs/training.md "Run folder"; issue: archived runs carry how
-// they were built): a JSON array with one entry per start of `areq train` on the folder (the
-// first start and every resume), each saying which build ran it and where: the areq version,
+// A run folder's provenance.json (docs/training.md "Run folders, checkpoints, resume"): a JSON
+// array with one entry per start of `areq train` on the folder (the first start and every
+// resume), each saying which build ran it and where: the areq version,
 // the commit and whether the tree differed from it, the build type and compiler, the LibTorch
 // headers it was compiled against and the libtorch library it loaded, the host's CPU and core
 // count, and the thread counts the run used. Written by run/provenance.h; read here without

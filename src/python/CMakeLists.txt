@@ -47,10 +47,8 @@ pybind11_add_module(areq_python MODULE areq_module.cc)
 set_target_properties(areq_python PROPERTIES OUTPUT_NAME _core LIBRARY_OUTPUT_DIRECTORY
                                              ${package_dir})
 target_link_libraries(areq_python PRIVATE areq_env areq_config areq_options)
-# What the import-time checks compare against (python/areq/__init__.py, areq_module.cc).
-target_compile_definitions(areq_python PRIVATE
-  AREQ_VERSION="${PROJECT_VERSION}"
-  AREQ_BUILT_FOR_PYTHON="${Python3_VERSION_MAJOR}.${Python3_VERSION_MINOR}")
+# areq.__version__ (python/areq/__init__.py): the C++ tool's version.
+target_compile_definitions(areq_python PRIVATE AREQ_VERSION="${PROJECT_VERSION}")
 if(AREQ_PYTHON_RPATH)  # yaml-cpp from a Python package (cmake/python_package_deps.cmake)
   set_target_properties(areq_python PROPERTIES INSTALL_RPATH "${AREQ_PYTHON_RPATH}")
 endif()

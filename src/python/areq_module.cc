@@ -436,7 +436,6 @@ PYBIND11_MODULE(_core, m) {
   m.doc() = "areq._core: C++ bindings of the GAP environment (use the `areq` package instead)";
   check_numpy(py::module_::import("numpy"));
   m.attr("__version__") = AREQ_VERSION;
-  m.attr("built_for_python") = AREQ_BUILT_FOR_PYTHON;
   m.attr("pybind11_version") = std::to_string(PYBIND11_VERSION_MAJOR) + "." +
                                std::to_string(PYBIND11_VERSION_MINOR) + "." +
                                std::to_string(PYBIND11_VERSION_PATCH);

@@ -5,7 +5,6 @@
 #include <torch/torch.h>
 #include <torch/version.h>
 
-#include <chrono>
 #include <ctime>
 #include <filesystem>
 #include <fstream>
@@ -51,6 +50,12 @@ std::string loaded_libtorch() {
   return "";
 }
 
+#if defined(__clang__)
+constexpr const char* kCompiler = "clang " __clang_version__;
+#else
+constexpr const char* kCompiler = "gcc " __VERSION__;
+#endif
+
 std::string utc_now() {
   const std::time_t now = std::time(nullptr);
   char stamp[32];
@@ -61,30 +66,28 @@ std::string utc_now() {
 }  // namespace
 
 nlohmann::json provenance_entry(const RunConfig& config, int64_t t_env) {
-  return {
-    {"started_at", utc_now()}, {"t_env", t_env}, {"areq_version", AREQ_VERSION},
-        {"commit", AREQ_GIT_COMMIT}, {"commit_dirty", AREQ_GIT_DIRTY},
-        {"build_type", AREQ_BUILD_TYPE},
-#if defined(__clang__)
-        {"compiler", "clang " __clang_version__},
-#else
-        {"compiler", "gcc " __VERSION__},
-#endif
-        {"libtorch_headers", std::to_string(TORCH_VERSION_MAJOR) + "." +
-                                 std::to_string(TORCH_VERSION_MINOR) + "." +
-                                 std::to_string(TORCH_VERSION_PATCH)},
-        {"libtorch_library", loaded_libtorch()}, {"host_cpu", host_cpu()},
-        {"host_cores", std::thread::hardware_concurrency()},
-        {"torch_threads", at::get_num_threads()}, {"blas_threads", blas_threads()},
-        {"blas_threads_setting", config.blas_threads}, {"env_threads", config.env_threads}, {
-      "device", config.device
-    }
-  };
+  return {{"started_at", utc_now()},
+          {"t_env", t_env},
+          {"areq_version", AREQ_VERSION},
+          {"commit", AREQ_GIT_COMMIT},
+          {"commit_dirty", AREQ_GIT_DIRTY},
+          {"build_type", AREQ_BUILD_TYPE},
+          {"compiler", kCompiler},
+          {"libtorch_headers", std::to_string(TORCH_VERSION_MAJOR) + "." +
+                                   std::to_string(TORCH_VERSION_MINOR) + "." +
+                                   std::to_string(TORCH_VERSION_PATCH)},
+          {"libtorch_library", loaded_libtorch()},
+          {"host_cpu", host_cpu()},
+          {"host_cores", std::thread::hardware_concurrency()},
+          {"torch_threads", at::get_num_threads()},
+          {"blas_threads", blas_threads()},
+          {"blas_threads_setting", config.blas_threads},
+          {"env_threads", config.env_threads},
+          {"device", config.device}};
 }
 
 void append_provenance(const std::string& run_dir, const nlohmann::json& entry) {
-  nlohmann::json all = nlohmann::json::array();
-  for (const nlohmann::json& e : read_provenance(run_dir)) all.push_back(e);
+  nlohmann::json all = read_provenance(run_dir);  // a JSON array of the earlier entries
   all.push_back(entry);
   write_file_atomically((std::filesystem::path(run_dir) / kProvenanceFile).string(),
                         all.dump(2) + "\n");

@@ -43,6 +43,12 @@ std::string p_text(const Separation& s, const GroupValues& top, const GroupValue
   return text;
 }
 
+// "areq 0.650-0.739": a group's lowest and highest value.
+std::string range_text(const GroupValues& g) {
+  const auto [low, high] = std::minmax_element(g.values.begin(), g.values.end());
+  return g.group + " " + decimal_text(*low, 3) + "-" + decimal_text(*high, 3);
+}
+
 Comparison compare_higher(const GroupValues& a, const GroupValues& b) {
   Comparison c{b.group, Verdict::kNotSupported, ""};
   const std::string means = "mean " + a.group + " " + decimal_text(mean_of(a.values), 3) +
@@ -55,12 +61,7 @@ Comparison compare_higher(const GroupValues& a, const GroupValues& b) {
     c.reason = means + "; " + p_text(down, b, a);
     if (down.p <= kSignificance) c.verdict = Verdict::kContradicted;
   } else {
-    c.reason = means + "; the runs overlap (" + a.group + " " +
-               decimal_text(*std::min_element(a.values.begin(), a.values.end()), 3) + "-" +
-               decimal_text(*std::max_element(a.values.begin(), a.values.end()), 3) + ", " +
-               b.group + " " +
-               decimal_text(*std::min_element(b.values.begin(), b.values.end()), 3) + "-" +
-               decimal_text(*std::max_element(b.values.begin(), b.values.end()), 3) + ")";
+    c.reason = means + "; the runs overlap (" + range_text(a) + ", " + range_text(b) + ")";
   }
   return c;
 }
@@ -120,26 +121,29 @@ std::string verdict_text(Verdict verdict) {
   return "?";
 }
 
-double success_at(const RunMetrics& run, int64_t at_t_env) {
-  const size_t t = run.column("t_env"), s = run.column("test_success_rate");
+namespace {
+
+// One past the row a claim reads: the last row (at_t_env 0) or the first with t_env >= at_t_env;
+// 0 when there is none.
+size_t claim_row_end(const RunMetrics& run, int64_t at_t_env) {
+  const size_t t = run.column("t_env");
   for (size_t i = 0; i < run.rows.size(); ++i) {
     const bool last = i + 1 == run.rows.size();
-    if (at_t_env > 0 ? run.rows[i][t] >= static_cast<double>(at_t_env) : last)
-      return run.rows[i][s];
+    if (at_t_env > 0 ? run.rows[i][t] >= static_cast<double>(at_t_env) : last) return i + 1;
   }
-  return std::numeric_limits<double>::quiet_NaN();
+  return 0;
+}
+
+}  // namespace
+
+double success_at(const RunMetrics& run, int64_t at_t_env) {
+  const size_t end = claim_row_end(run, at_t_env);
+  return end > 0 ? run.rows[end - 1][run.column("test_success_rate")]
+                 : std::numeric_limits<double>::quiet_NaN();
 }
 
 double mean_success_before(const RunMetrics& run, int64_t at_t_env, int count) {
-  const size_t t = run.column("t_env"), s = run.column("test_success_rate");
-  size_t end = 0;  // one past success_at's row
-  for (size_t i = 0; i < run.rows.size(); ++i) {
-    const bool last = i + 1 == run.rows.size();
-    if (at_t_env > 0 ? run.rows[i][t] >= static_cast<double>(at_t_env) : last) {
-      end = i + 1;
-      break;
-    }
-  }
+  const size_t end = claim_row_end(run, at_t_env), s = run.column("test_success_rate");
   if (count < 1 || end < static_cast<size_t>(count))
     return std::numeric_limits<double>::quiet_NaN();
   double sum = 0;

@@ -132,17 +132,13 @@ def _source(cls: str, scenario: str) -> str:
 
 
 def _check_options(options, where: str, known: List[str]) -> dict:
-    """A copy of reset()'s `options`; unknown keys are ignored with a warning (PettingZoo's and
-    Gymnasium's test suites pass arbitrary options)."""
+    """The known keys of reset()'s `options`. Other keys are ignored without a word, as
+    PettingZoo's and Gymnasium's own environments ignore them (their test suites pass arbitrary
+    options, and wrappers pass theirs down); a known key's bad value is still an error."""
     if options is None:
         return {}
     if not isinstance(options, dict):
         raise TypeError(f"{where}: options = {options!r} is invalid: expected a dict or None")
-    unknown = sorted(str(k) for k in options if k not in known)
-    if unknown:
-        warnings.warn(
-            f"{where}: ignoring unknown options {unknown} (known: {known})", stacklevel=3
-        )
     return {k: v for k, v in options.items() if k in known}
 
 

@@ -2,6 +2,8 @@
 (STYLE 6): actions of the wrong shape, dtype or range, unknown scenarios and keys, bad
 values, stepping a finished env. The messages are the C++ library's where it does the check."""
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -174,10 +176,16 @@ def test_bad_scenario_values(overrides, message, error):
 
 
 def test_bad_reset_arguments(env):
-    # Unknown options are ignored with a warning (PettingZoo's suites pass arbitrary ones).
-    with pytest.warns(UserWarning, match=r"GapEnv.reset\(\): ignoring unknown options \['seed'\] "
-                                         r"\(known: \['episode_seed'\]\)"):
-        env.reset(options={"seed": 1})
+    # Unknown options are ignored without a word, as PettingZoo's own environments do.
+    plain = areq.GapEnv("default", seed=0)
+    plain.reset()  # as the fixture did: the next reset plays episode 1 of seed 0
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        obs, _ = env.reset(options={"seed": 1})
+    plain_obs, _ = plain.reset()
+    for agent in obs:  # the same episode as a reset without options
+        for key in obs[agent]:
+            np.testing.assert_array_equal(obs[agent][key], plain_obs[agent][key])
     with pytest.raises(TypeError, match=r"options = \[1\] is invalid: expected a dict or None"):
         env.reset(options=[1])
     with pytest.raises(ValueError, match=r"seed = -3 is invalid"):

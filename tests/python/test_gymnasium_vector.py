@@ -166,8 +166,13 @@ def test_close():
 
 def test_reset_options():
     pool = areq.EnvPool("small", num_envs=2, num_threads=1, seed=0)
-    with pytest.warns(UserWarning, match=r"EnvPool.reset\(\): ignoring unknown options \['x'\]"):
-        pool.reset(options={"x": 1})
+    plain = areq.EnvPool("small", num_envs=2, num_threads=1, seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # unknown keys are ignored without a word
+        obs, _ = pool.reset(options={"x": 1})
+    plain_obs, _ = plain.reset()
+    for key in obs:  # and change nothing: the same first episodes as a reset without options
+        np.testing.assert_array_equal(obs[key], plain_obs[key])
     with pytest.raises(ValueError, match=r"options\['reset_mask'\] is not supported"):
         pool.reset(options={"reset_mask": np.array([True, False])})
     with pytest.raises(TypeError, match=r"options = 3 is invalid: expected a dict or None"):

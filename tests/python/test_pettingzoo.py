@@ -36,14 +36,14 @@ OPTIONS = {
                                 move_hints_paths="view", teammate_offsets=True),
 }
 CASES = [(s, o) for s in SCENARIOS for o in OPTIONS]
-# The one warning the suites may raise: reset(options={"options": 1}), ignored by design.
-EXPECTED = re.compile(r"GapEnv.reset\(\): ignoring unknown options \['options'\]")
+# No warning is expected (the suites' reset(options={"options": 1}) is ignored silently), but
 # PettingZoo 1.27 (the newest for Python 3.10; 1.28 needs 3.11) has api_test warn about any Dict
 # observation with these two texts, which 1.28 no longer emits (docs/python.md "Dependencies").
 PETTINGZOO_VERSION = tuple(int(x) for x in pettingzoo.__version__.split(".")[:2])
+EXPECTED = re.compile(r"(?!)")  # matches nothing
 if PETTINGZOO_VERSION < (1, 28):
     EXPECTED = re.compile(
-        EXPECTED.pattern + r"|^Observation is not a NumPy array$"
+        r"^Observation is not a NumPy array$"
         r"|^Observation space for each agent probably should be gymnasium\.spaces\.box or "
         r"gymnasium\.spaces\.discrete$"
     )
@@ -87,7 +87,6 @@ def test_is_a_parallel_env():
 def test_parallel_api_test(scenario, options):
     with no_other_warnings() as w:
         parallel_api_test(make(scenario, options), num_cycles=1000)
-    assert any(EXPECTED.search(str(x.message)) for x in w.caught)  # the option was seen
 
 
 @pytest.mark.parametrize("scenario,options", CASES, ids=[f"{s}-{o}" for s, o in CASES])

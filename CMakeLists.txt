@@ -20,10 +20,28 @@ option(AREQ_PYTHON_ONLY "Build only the Python extension and the libraries it ne
 option(AREQ_DEPS_FROM_PYTHON
        "Take pybind11, yaml-cpp and nlohmann_json from the Python packages of Python3_EXECUTABLE"
        OFF)
+option(AREQ_TORCH_FROM_PYTHON
+       "Take LibTorch from the torch package of Python3_EXECUTABLE (PyTorch 2.x from the index)"
+       OFF)
+option(AREQ_TRAINER "With AREQ_PYTHON_ONLY (pip install): also build and install the areq command, \
+against the torch package of Python3_EXECUTABLE (scripts/install_trainer.sh)" OFF)
+if(AREQ_TRAINER)
+  if(NOT AREQ_PYTHON_ONLY)
+    message(FATAL_ERROR "AREQ_TRAINER=ON is for pip install (AREQ_PYTHON_ONLY=ON); a CMake build "
+                        "of the whole project builds the areq command anyway")
+  endif()
+  set(AREQ_TORCH_FROM_PYTHON ON CACHE BOOL "" FORCE)
+  set(AREQ_BUILD_TESTS OFF CACHE BOOL "" FORCE)
+endif()
 
 list(APPEND CMAKE_MODULE_PATH ${CMAKE_CURRENT_SOURCE_DIR}/cmake)
 if(AREQ_DEPS_FROM_PYTHON)
   include(python_package_deps)  # before the find_package calls: their prefixes come first
+endif()
+if(AREQ_TORCH_FROM_PYTHON AND NOT AREQ_ENV_ONLY AND (AREQ_TRAINER OR NOT AREQ_PYTHON_ONLY))
+  include(torch_from_python)
+  # LibTorch 2.10 and later need C++20; every target then uses the one standard.
+  set(CMAKE_CXX_STANDARD ${AREQ_TORCH_CXX_STANDARD})
 endif()
 
 find_package(Threads REQUIRED)
@@ -89,11 +107,14 @@ if(NOT AREQ_PYTHON_ONLY)  # an installed package has its own copy of configs/sce
     AREQ_SOURCE_CONFIG_DIR="${CMAKE_CURRENT_SOURCE_DIR}/configs")
 endif()
 
-# pip install (pyproject.toml): the extension and the three libraries above, nothing else.
+# pip install (pyproject.toml): the extension and the three libraries above, nothing else
+# unless AREQ_TRAINER adds the areq command.
 if(AREQ_PYTHON_ONLY)
   set(AREQ_PYTHON ON CACHE STRING "Build the Python package areq: AUTO, ON or OFF" FORCE)
   add_subdirectory(src/python)
-  return()
+  if(NOT AREQ_TRAINER)
+    return()
+  endif()
 endif()
 
 find_package(CLI11 REQUIRED)
@@ -154,7 +175,11 @@ target_link_libraries(areq_sweep PUBLIC areq_config areq_viz nlohmann_json::nloh
                                  PRIVATE ${AREQ_YAML_CPP} areq_options)
 
 if(NOT AREQ_ENV_ONLY)
-  find_package(Torch REQUIRED)
+  if(NOT AREQ_TORCH_FROM_PYTHON)
+    find_package(Torch REQUIRED)  # Debian's libtorch-dev (1.13), or -DTorch_DIR=...
+    set(AREQ_TORCH_VERSION ${Torch_VERSION})
+    message(STATUS "LibTorch: ${Torch_VERSION} at ${Torch_DIR}")
+  endif()
   # A LibTorch built with the old C++ ABI (pytorch.org's "pre-cxx11" downloads) cannot link with
   # the system's yaml-cpp and GTest: say so here rather than with undefined std::string symbols.
   if(TORCH_CXX_FLAGS MATCHES "_GLIBCXX_USE_CXX11_ABI=0")
@@ -212,6 +237,7 @@ if(NOT AREQ_ENV_ONLY)
     src/run/episode_runner.cc
     src/run/metrics_log.cc
     src/run/provenance.cc
+    src/run/libtorch_runtime.cc
     src/run/trainer.cc
     src/run/trainer_state.cc
     src/run/run_lock.cc
@@ -223,6 +249,10 @@ if(NOT AREQ_ENV_ONLY)
   target_include_directories(areq_run PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
   target_compile_definitions(areq_run PRIVATE AREQ_VERSION="${PROJECT_VERSION}"
                                               AREQ_BUILD_TYPE="${CMAKE_BUILD_TYPE}")
+  if(AREQ_TORCH_FROM_PYTHON)  # run/libtorch_runtime.h refuses another torch package at run time
+    set_property(SOURCE src/run/libtorch_runtime.cc APPEND PROPERTY COMPILE_DEFINITIONS
+                 AREQ_TORCH_PACKAGE_VERSION="${AREQ_TORCH_VERSION}")
+  endif()
   add_library(areq_learner_bench STATIC
     src/bench/flops.cc
     src/bench/pymarl_qmix.cc
@@ -250,13 +280,18 @@ if(NOT AREQ_ENV_ONLY)
   target_link_libraries(areq PRIVATE areq_learner_bench)
   target_compile_definitions(areq PRIVATE AREQ_WITH_TORCH)
 endif()
+target_compile_definitions(areq PRIVATE AREQ_VERSION="${PROJECT_VERSION}")
 set_target_properties(areq PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
 
 # python/: the `areq` Python package (DESIGN §7, docs/python.md). AUTO builds it when Python 3
 # (interpreter, headers, NumPy) and pybind11 are found; ON requires them.
-set(AREQ_PYTHON AUTO CACHE STRING "Build the Python package areq: AUTO, ON or OFF")
-set_property(CACHE AREQ_PYTHON PROPERTY STRINGS AUTO ON OFF)
-add_subdirectory(src/python)
+if(AREQ_TRAINER)
+  include(trainer_install)  # the command into the venv's bin/, its configs into the package
+else()
+  set(AREQ_PYTHON AUTO CACHE STRING "Build the Python package areq: AUTO, ON or OFF")
+  set_property(CACHE AREQ_PYTHON PROPERTY STRINGS AUTO ON OFF)
+  add_subdirectory(src/python)
+endif()
 
 if(AREQ_FUZZ)
   add_subdirectory(tests/fuzz)

@@ -218,20 +218,24 @@ print(torch.cuda.get_device_name(0) if torch.cuda.is_available() else "-")'
   export LD_LIBRARY_PATH="$libdir${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}"
 
   # -- configure and build only the areq binary
-  local cuda_args=()
-  if [ $cpu_only -eq 0 ] && command -v nvcc >/dev/null; then
-    local nvcc; nvcc=$(command -v nvcc)
-    cuda_args=(-DCMAKE_CUDA_COMPILER="$nvcc" -DCUDA_TOOLKIT_ROOT_DIR="$(dirname "$(dirname "$nvcc")")")
+  # The torch package's LibTorch through cmake/torch_from_python.cmake (docs/install.md): no
+  # CUDA toolkit needed. A LibTorch named by AREQ_TORCH_PREFIX goes through its TorchConfig.cmake.
+  local torch_args=()
+  if [ -z "${AREQ_TORCH_PREFIX:-}" ]; then
+    torch_args=(-DCMAKE_PREFIX_PATH="$prefix/usr" -DAREQ_TORCH_FROM_PYTHON=ON
+                -DPython3_EXECUTABLE="$(command -v python3)")
+  else
+    torch_args=("-DCMAKE_PREFIX_PATH=$prefix/usr;$torch_prefix")
   fi
   local bin="$root/$build/areq" built=0
   [ -n "${AREQ_DC_KEEP_BUILD:-}" ] || rm -rf "$build"
   if step "configure $build (CMake, Release, tests and Python off)" 180 "$logs/configure.log" \
       cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DAREQ_BUILD_TESTS=OFF \
-      -DAREQ_PYTHON=OFF "-DCMAKE_PREFIX_PATH=$prefix/usr;$torch_prefix" "${cuda_args[@]}"; then
+      -DAREQ_PYTHON=OFF "${torch_args[@]}"; then
     local found
     found=$(grep -E '^(Torch_DIR|yaml-cpp_DIR|CLI11_DIR|nlohmann_json_DIR|GIF_LIBRARY|ZLIB_LIBRARY_RELEASE):' \
               "$build/CMakeCache.txt" | sed 's/:[A-Z]*=/ = /' | paste -sd';' | sed 's/;/; /g')
-    note "- found: $found"
+    note "- found: $found; $(grep -m1 -- '-- LibTorch:' "$logs/configure.log" | sed 's/^-- //')"
     local b0=$SECONDS
     if step "build areq (-j$jobs)" "${AREQ_DC_BUILD_S:-420}" "$logs/build.log" cmake --build "$build" -j "$jobs" --target areq; then
       note "- build time: $((SECONDS - b0)) s"

@@ -7,7 +7,10 @@
 # ASan + UBSan (scripts/fuzz.sh). Between the two, the pip route of the Python package
 # (scripts/test_pip.sh): `pip install .` into fresh venvs of pyenv's CPython AREQ_PIP_PYTHONS
 # (default "3.12 3.13") and of Debian's python3, and the whole Python suite in each; then the
-# repaired binary wheel without build tools (scripts/test_wheel.sh).
+# repaired binary wheel without build tools (scripts/test_wheel.sh); then the package-index
+# route of the areq command (scripts/test_torch2.sh): the index's torch 2.x in a fresh venv,
+# scripts/install_trainer.sh, the learn and sweep tests built against that torch, and
+# checkpoints between the two LibTorch builds.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -25,6 +28,8 @@ echo "== the pip route: pip install . and the Python suite (scripts/test_pip.sh)
 scripts/test_pip.sh ${AREQ_PIP_PYTHONS:-3.12 3.13} debian
 echo "== the binary wheel: pip wheel, auditwheel repair, the suite without build tools =="
 scripts/test_wheel.sh 3.12
+echo "== the areq command against the index's torch 2.x (scripts/test_torch2.sh) =="
+scripts/test_torch2.sh 3.12
 
 echo "== tests under ASan + UBSan (common, env, config, viz, plan, sweep) =="
 CMAKE_BUILD_TYPE=RelWithDebInfo scripts/build.sh build-asan -DAREQ_SANITIZE=ON -DAREQ_ENV_ONLY=ON

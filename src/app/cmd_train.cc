@@ -149,7 +149,7 @@ int run_eval(const EvalOptions& opt) {
     if (QLearner::is_policy_only(ckpt))  // an exported policy folder (areq export)
       learner.load_policy(ckpt);
     else
-      learner.load(ckpt);
+      learner.load(ckpt, /*for_training=*/false);
     std::vector<EpisodeRecord> records;
     const RoundSummary s =
         evaluate(learner, config, episodes, record ? &records : nullptr, opt.epsilon);

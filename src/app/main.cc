@@ -2,6 +2,7 @@
 #include <malloc.h>
 
 #include <algorithm>
+#include <filesystem>
 #include <iostream>
 #include <map>
 #include <stdexcept>
@@ -10,7 +11,11 @@
 
 #include "app/commands.h"
 #include "common/errors.h"
+#include "config/scenario_loader.h"
 #include "env/strings.h"
+#ifdef AREQ_WITH_TORCH
+#include "run/libtorch_runtime.h"
+#endif
 
 // LibTorch allocates and frees tensors of megabytes in every update. By default glibc serves
 // those with mmap and returns them with munmap, so every update page-faults its memory in again;
@@ -51,10 +56,37 @@ std::string names_of(const std::map<std::string, areq::Command>& commands) {
   return areq::join(names);
 }
 
+// `areq --version`: the version and, in a build with LibTorch, the LibTorch it runs on.
+std::string version_text() {
+  std::string text = std::string("areq ") + AREQ_VERSION;
+#ifdef AREQ_WITH_TORCH
+  text += "\n" + areq::libtorch_text();
+#else
+  text += " (without LibTorch: no train, eval, export)";
+#endif
+  return text;
+}
+
+#ifdef AREQ_INSTALLED_CONFIG_DIR_FROM_BINARY
+// A command installed by pip (cmake/trainer_install.cmake) reads the presets and scenarios
+// installed with the package: BIN/../lib/python3.X/site-packages/areq/configs.
+void use_installed_configs() {
+  std::error_code ec;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+  if (!ec)
+    areq::set_installed_config_dir(
+        (exe.parent_path() / AREQ_INSTALLED_CONFIG_DIR_FROM_BINARY).lexically_normal().string());
+}
+#endif
+
 int main(int argc, char** argv) {
   keep_freed_memory();
+#ifdef AREQ_INSTALLED_CONFIG_DIR_FROM_BINARY
+  use_installed_configs();
+#endif
   CLI::App app{"areq: attention-based randomized ensemble multi-agent Q-learning on GAP"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", version_text);
   std::map<std::string, areq::Command> commands;
   commands["rollout"] = areq::add_rollout_command(app);
   commands["bench"] = areq::add_bench_command(app);
@@ -80,6 +112,9 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : areq::kExitBadInput;
   }
   try {
+#ifdef AREQ_WITH_TORCH
+    areq::check_libtorch_runtime();  // never runs on a LibTorch it was not built for
+#endif
     for (const auto* sub : app.get_subcommands()) return commands.at(sub->get_name())();
   } catch (const std::exception& e) {
     // One line (DESIGN §8): LibTorch appends a backtrace to its messages, which is dropped.

@@ -1,6 +1,7 @@
 // AREQ / QMIX / VDN / QPLEX updates (paper eq. 5-7; DESIGN §4).
 #include "learn/q_learner.h"
 
+#include <torch/version.h>
 #include <cmath>
 #include <filesystem>
 #include <limits>
@@ -322,6 +323,30 @@ void load_archive(const std::string& path, const torch::Device& device, Use&& us
   }
 }
 
+// LibTorch 1.x writes an optimizer's state keys as hexadecimal tensor addresses ("0x55d1..."),
+// which LibTorch 2.x reads back as decimal numbers (std::stoull): every key becomes 0, the
+// Adam moments are lost and the next save crashes. A 2.x build refuses such a file.
+bool is_libtorch1_optimizer(torch::serialize::InputArchive& archive) {
+  torch::serialize::InputArchive groups, group;  // param_groups / param_groups/0 / params/0
+  c10::IValue key;
+  return archive.try_read("param_groups", groups) && groups.try_read("param_groups/0", group) &&
+         group.try_read("params/0", key) && key.isString() && key.toStringRef().rfind("0x", 0) == 0;
+}
+
+void refuse_libtorch1_optimizer(torch::serialize::InputArchive& archive, const std::string& path) {
+#if TORCH_VERSION_MAJOR >= 2
+  if (is_libtorch1_optimizer(archive))
+    throw ConfigError("checkpoint file '" + path +
+                      "' holds an optimizer state written by LibTorch 1.x, which LibTorch " +
+                      TORCH_VERSION +
+                      " cannot read (its keys are hexadecimal tensor addresses): resume the run "
+                      "with an areq built against LibTorch 1.x (the Debian route); eval and "
+                      "export read the checkpoint with either build");
+#else
+  (void)archive, (void)path;
+#endif
+}
+
 }  // namespace
 
 void QLearner::save(const std::string& dir) const {
@@ -346,7 +371,7 @@ void QLearner::save(const std::string& dir) const {
   save_archive(counters, (fs::path(dir) / "learner_state.pt").string());
 }
 
-void QLearner::load(const std::string& dir) {
+void QLearner::load(const std::string& dir, bool for_training) {
   namespace fs = std::filesystem;
   auto file = [&](const char* name) { return (fs::path(dir) / name).string(); };
   auto load_module = [&](torch::nn::Module& m, const char* name) {
@@ -356,8 +381,14 @@ void QLearner::load(const std::string& dir) {
   load_module(*target_agent_, "target_agent.pt");
   load_module(*mixer_, "mixer.pt");
   load_module(*target_mixer_, "target_mixer.pt");
-  load_archive(file("optimizer.pt"), device_,
-               [&](torch::serialize::InputArchive& a) { optimizer_->load(a); });
+  load_archive(file("optimizer.pt"), device_, [&](torch::serialize::InputArchive& a) {
+    if (for_training) {
+      refuse_libtorch1_optimizer(a, file("optimizer.pt"));
+    } else if (TORCH_VERSION_MAJOR >= 2 && is_libtorch1_optimizer(a)) {
+      return;  // evaluation uses no optimizer state
+    }
+    optimizer_->load(a);
+  });
   // LibTorch 2.x's archive also restores each group's options (lr, eps), 1.13's keeps the
   // constructed ones: the run's config sets them, so that both read the same run.
   for (auto& group : optimizer_->param_groups()) {

@@ -72,9 +72,11 @@ class QLearner {
 
   // Networks, targets, optimizer, counters and RNG state into/from files under `dir`, each
   // file fsynced (IoError when it cannot be written); a missing or damaged file on load is a
-  // ConfigError naming it.
+  // ConfigError naming it. `for_training` false (evaluation) reads an optimizer state that a
+  // LibTorch 2.x build cannot use, one written by LibTorch 1.x, without restoring it; true
+  // refuses it in one line (q_learner.cc, refuse_libtorch1_optimizer).
   void save(const std::string& dir) const;
-  void load(const std::string& dir);
+  void load(const std::string& dir, bool for_training = true);
   // Only the policy: agent.pt into the agent network (and its target copy), for evaluating an
   // exported folder (`areq export`), which holds no mixer, optimizer or counters.
   void load_policy(const std::string& dir);

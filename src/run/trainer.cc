@@ -134,14 +134,21 @@ nlohmann::json test_metrics_json(const RoundSummary& s) {
 }
 
 std::string apply_thread_settings(const RunConfig& config) {
+  // The BLAS's own count, read before LibTorch's first setting: with MKL, at::set_num_threads
+  // sets MKL's count too, and blas_threads 0 means the BLAS's default on either back end.
+  const int blas_default = blas_default_threads();
   at::set_num_threads(config.torch_threads);
-  if (config.blas_threads > 0 && !set_blas_threads(config.blas_threads))
-    std::cerr << "warning: blas_threads = " << config.blas_threads
-              << " has no effect: the loaded BLAS is not OpenBLAS (e.g. a LibTorch with MKL; "
-                 "set MKL_NUM_THREADS instead)\n";
+  // LibTorch applies its count once more on a thread's first at::get_num_threads() or parallel
+  // operation, and with MKL that sets MKL's count too: that happens here, so that the BLAS
+  // count set next stays.
+  const int torch_threads = at::get_num_threads();
+  const int blas = config.blas_threads > 0 ? config.blas_threads : blas_default;
+  if (blas > 0 && !set_blas_threads(blas) && config.blas_threads > 0)
+    std::cerr << "warning: blas_threads = " << config.blas_threads << " has no effect: the loaded "
+              << "BLAS is " << blas_name() << ", not OpenBLAS or MKL\n";
   std::ostringstream out;
-  out << "torch_threads=" << at::get_num_threads() << " blas_threads=" << blas_threads()
-      << " env_threads=" << config.env_threads;
+  out << "torch_threads=" << torch_threads << " blas_threads=" << blas_threads() << " ("
+      << blas_name() << ") env_threads=" << config.env_threads;
   return out.str();
 }
 
@@ -326,8 +333,8 @@ void Trainer::load_checkpoint(const std::string& dir) {
 RoundSummary Trainer::run() {
   if (complete_) return RoundSummary{};
   const std::string threads = apply_thread_settings(config_);
-  // blas_threads 0: OpenBLAS's default count while the other processes leave the cores free,
-  // one thread while they do not (run/cpu_contention.h).
+  // blas_threads 0: the BLAS's default count (OpenBLAS or MKL) while the other processes leave the
+  // cores free, one thread while they do not (run/cpu_contention.h).
   std::unique_ptr<BlasThreadGovernor> governor;
   if (config_.blas_threads == 0 && blas_threads() > 1)
     governor = std::make_unique<BlasThreadGovernor>(blas_threads());
@@ -458,9 +465,9 @@ RoundSummary Trainer::run() {
         set_blas_threads(want);
         if (options_.progress)
           std::cerr << "areq train: other processes keep " << std::fixed << std::setprecision(2)
-                    << governor->last_others() << std::defaultfloat << " cores busy: OpenBLAS on "
-                    << want << " thread" << (want > 1 ? "s" : "")
-                    << " (blas_threads 0 = automatic)\n";
+                    << governor->last_others() << std::defaultfloat
+                    << " cores busy: " << blas_name() << " on " << want << " thread"
+                    << (want > 1 ? "s" : "") << " (blas_threads 0 = automatic)\n";
       }
     }
     if (buffer_.size() >= config_.batch_size) {

@@ -1,0 +1,63 @@
+#!/usr/bin/env bash
+# The package-index route of the `areq` command (docs/install.md), as CI runs it after the
+# Debian build's tests:
+#  1. a fresh venv of pyenv's CPython VERSION (default 3.12) at build-pip/venvs/torch2 and
+#     scripts/install_trainer.sh into it with torch==AREQ_TORCH_VERSION (default 2.16.0): the
+#     pip route, ending in VENV/bin/areq; a short areq_hints training on `small` with it;
+#  2. build-torch2: the CMake build of areq, learn_tests and sweep_tests against the same venv's
+#     torch (and its yaml-cpp and nlohmann_json, so the compiler commands match the pip build's
+#     and ccache shares their objects), then ctest -L 'learn|sweep' there;
+#  3. tests/scripts/cross_build_test.sh: checkpoints between BUILD/areq (Debian's LibTorch 1.13,
+#     default build/) and build-torch2/areq.
+# Each part prints its time. Usage: scripts/test_torch2.sh [VERSION]
+set -euo pipefail
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+version="${1:-3.12}"
+torch_version="${AREQ_TORCH_VERSION:-2.16.0}"
+debian_build="${BUILD:-$root/build}"
+pyenv_root="${PYENV_ROOT:-$HOME/.pyenv}"
+python=$(ls -d "$pyenv_root"/versions/"$version".*/bin/python3 2>/dev/null | sort -V | tail -1 || true)
+[ -n "$python" ] && [ -x "$python" ] ||
+  { echo "test_torch2: no CPython $version under $pyenv_root/versions" >&2; exit 2; }
+[ -x "$debian_build/areq" ] ||
+  { echo "test_torch2: no $debian_build/areq: build it first (scripts/build.sh)" >&2; exit 2; }
+if command -v ccache >/dev/null; then
+  export CMAKE_CXX_COMPILER_LAUNCHER=ccache CCACHE_BASEDIR="${CCACHE_BASEDIR:-$root}"
+fi
+
+venv="$root/build-pip/venvs/torch2"
+t0=$SECONDS
+echo "== index torch: fresh venv $venv ($("$python" --version)), scripts/install_trainer.sh =="
+rm -rf "$venv"
+"$python" -m venv "$venv"
+AREQ_TORCH_SPEC="torch==$torch_version" scripts/install_trainer.sh "$venv/bin/python"
+echo "test_torch2: pip route in $((SECONDS - t0)) s"
+
+t1=$SECONDS
+scratch=$(mktemp -d)
+trap 'rm -rf "$scratch"' EXIT
+# A short run of the main job's preset from outside the source tree: the installed command
+# finds its presets and scenarios in the package, and its LibTorch through its RPATH.
+(cd "$scratch" && "$venv/bin/areq" train --config areq_hints --scenario small --quiet \
+  --set t_max=3000 --set test_nepisode=8 --set final_test_nepisode=8 --set plot_curves=false \
+  --out run)
+grep -q '"torch_package": "'"$torch_version" "$scratch/run/provenance.json" ||
+  { echo "test_torch2: provenance.json does not name torch $torch_version" >&2; exit 1; }
+echo "test_torch2: installed areq trained areq_hints on small for 3000 env steps in $((SECONDS - t1)) s"
+
+t2=$SECONDS
+echo "== index torch: build-torch2 (areq, learn_tests, sweep_tests) and ctest -L 'learn|sweep' =="
+# The venv's cmake and ninja, as pip used: the same CMake writes the same compiler commands.
+rm -rf build-torch2
+PATH="$venv/bin:$PATH" AREQ_TARGETS="areq learn_tests sweep_tests" scripts/build.sh build-torch2 \
+  -DAREQ_TORCH_FROM_PYTHON=ON -DAREQ_DEPS_FROM_PYTHON=ON -DPython3_EXECUTABLE="$venv/bin/python" \
+  -DAREQ_PYTHON=OFF -DAREQ_BUILD_TESTS=ON
+echo "test_torch2: build-torch2 built in $((SECONDS - t2)) s"
+t3=$SECONDS
+(cd build-torch2 && ctest --output-on-failure -j "$(nproc)" -L 'learn|sweep')
+echo "test_torch2: ctest -L 'learn|sweep' in $((SECONDS - t3)) s"
+
+t4=$SECONDS
+bash tests/scripts/cross_build_test.sh "$debian_build/areq" "$root/build-torch2/areq"
+echo "test_torch2: cross-build checkpoints in $((SECONDS - t4)) s; all in $((SECONDS - t0)) s"

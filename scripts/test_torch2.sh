@@ -48,11 +48,14 @@ echo "test_torch2: installed areq trained areq_hints on small for 3000 env steps
 
 t2=$SECONDS
 echo "== index torch: build-torch2 (areq, learn_tests, sweep_tests) and ctest -L 'learn|sweep' =="
-# The venv's cmake and ninja, as pip used: the same CMake writes the same compiler commands.
+# The venv's cmake and ninja and the compiler pip's build used (CMake alone may pick c++ where
+# that build has g++): the same compiler commands, so ccache gives this build pip's objects.
+tag=$("$venv/bin/python" -c 'import sys; print(f"cp{sys.version_info[0]}{sys.version_info[1]}")')
+cxx=$(sed -n 's/^CMAKE_CXX_COMPILER:[A-Z]*=//p' "$root/build-trainer-$tag/CMakeCache.txt")
 rm -rf build-torch2
 PATH="$venv/bin:$PATH" AREQ_TARGETS="areq learn_tests sweep_tests" scripts/build.sh build-torch2 \
-  -DAREQ_TORCH_FROM_PYTHON=ON -DAREQ_DEPS_FROM_PYTHON=ON -DPython3_EXECUTABLE="$venv/bin/python" \
-  -DAREQ_PYTHON=OFF -DAREQ_BUILD_TESTS=ON
+  -DCMAKE_CXX_COMPILER="${cxx:-g++}" -DAREQ_TORCH_FROM_PYTHON=ON -DAREQ_DEPS_FROM_PYTHON=ON \
+  -DPython3_EXECUTABLE="$venv/bin/python" -DAREQ_PYTHON=OFF -DAREQ_BUILD_TESTS=ON
 echo "test_torch2: build-torch2 built in $((SECONDS - t2)) s"
 t3=$SECONDS
 (cd build-torch2 && ctest --output-on-failure -j "$(nproc)" -L 'learn|sweep')

@@ -5,6 +5,8 @@
 #  - a 2.x checkpoint resumes in the 1.13 build, and the weights after 300 more env steps agree
 #    with the 2.x build's own resume to float rounding (so the Adam moments were restored:
 #    the updates moved the weights by orders of magnitude more than that);
+#  - the 2.x build refuses, in one line, a torch package of another version than its own (a
+#    stand-in package: links to its torch/lib and nvidia/, and a version.py saying 2.99.0);
 #  - a 1.13 checkpoint is refused by the 2.x build with one line (LibTorch 2.x misreads 1.x's
 #    optimizer keys), exit 2, and the run folder is left as it was (but for train.lock, which
 #    every start rewrites with its pid).
@@ -20,6 +22,23 @@ source "$(dirname "$0")/lib.sh"
 "$py" -c 'import torch' 2>/dev/null || fail "$py lacks torch (apt-get install python3-torch)"
 "$index" --version | grep -q "torch package" || fail "$index is not built against a torch package"
 "$debian" --version | grep -q "LibTorch 1\." || fail "$debian is not built against LibTorch 1.x"
+
+# Another torch package than the one the command was built for is refused before any work.
+lib=$("$index" --version | sed -n 's/.* loaded from \(.*\)$/\1/p')
+package=$(dirname "$(dirname "$lib")")  # SITE/torch
+mkdir -p "$out/other/torch/lib"
+ln -s "$package"/lib/* "$out/other/torch/lib/"
+[ ! -d "$package/../nvidia" ] || ln -s "$package/../nvidia" "$out/other/nvidia"
+sed "s/^__version__ = .*/__version__ = '2.99.0'/" "$package/version.py" >"$out/other/torch/version.py"
+set +e
+msg=$(LD_LIBRARY_PATH="$out/other/torch/lib" "$index" sweep status "$out" 2>&1)
+rc=$?
+set -e
+[ "$rc" = 2 ] || fail "another torch package: exit $rc, expected 2: $msg"
+case "$msg" in
+  "areq: error: areq was built against torch "*" but loads torch 2.99.0 ($out/other/torch/lib/"*) ;;
+  *) fail "another torch package is not refused in one line naming both: $msg" ;;
+esac
 
 # Each build's checkpoint evaluates the same in the other.
 "$index" train "${tiny_run[@]}" --set t_max=200 --out "$out/from_index" >/dev/null

@@ -9,17 +9,7 @@ if(NOT Python3_EXECUTABLE)
                       "whose packages hold pybind11, cmeel-yaml-cpp and nlohmann-json)")
 endif()
 
-# Prints the folder of an importable package without importing it ('' when absent).
-function(areq_python_package_dir package out_var)
-  execute_process(
-    COMMAND ${Python3_EXECUTABLE} -c
-            "import importlib.util as u; s = u.find_spec('${package}'); print(s.submodule_search_locations[0] if s and s.submodule_search_locations else '')"
-    OUTPUT_VARIABLE dir OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
-  if(NOT rc EQUAL 0)
-    set(dir "")
-  endif()
-  set(${out_var} "${dir}" PARENT_SCOPE)
-endfunction()
+include(python_package_dir)  # areq_python_package_dir
 
 set(missing "")
 areq_python_package_dir(pybind11 pybind11_package)

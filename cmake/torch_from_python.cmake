@@ -13,11 +13,9 @@ if(NOT Python3_EXECUTABLE)
 endif()
 
 # The package folder, found without importing torch (seconds, and no CUDA initialisation).
-execute_process(
-  COMMAND ${Python3_EXECUTABLE} -c
-          "import importlib.util as u; s = u.find_spec('torch'); print(s.submodule_search_locations[0] if s and s.submodule_search_locations else '')"
-  OUTPUT_VARIABLE torch_package OUTPUT_STRIP_TRAILING_WHITESPACE RESULT_VARIABLE rc)
-if(NOT rc EQUAL 0 OR NOT torch_package)
+include(python_package_dir)
+areq_python_package_dir(torch torch_package)
+if(NOT torch_package)
   message(FATAL_ERROR "AREQ_TORCH_FROM_PYTHON=ON: ${Python3_EXECUTABLE} has no torch package "
                       "(pip install torch)")
 endif()

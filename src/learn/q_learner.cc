@@ -325,26 +325,13 @@ void load_archive(const std::string& path, const torch::Device& device, Use&& us
 
 // LibTorch 1.x writes an optimizer's state keys as hexadecimal tensor addresses ("0x55d1..."),
 // which LibTorch 2.x reads back as decimal numbers (std::stoull): every key becomes 0, the
-// Adam moments are lost and the next save crashes. A 2.x build refuses such a file.
-bool is_libtorch1_optimizer(torch::serialize::InputArchive& archive) {
+// Adam moments are lost and the next save crashes. So a 2.x build cannot use such a file.
+bool is_unreadable_libtorch1_optimizer(torch::serialize::InputArchive& archive) {
+  if (TORCH_VERSION_MAJOR < 2) return false;
   torch::serialize::InputArchive groups, group;  // param_groups / param_groups/0 / params/0
   c10::IValue key;
   return archive.try_read("param_groups", groups) && groups.try_read("param_groups/0", group) &&
          group.try_read("params/0", key) && key.isString() && key.toStringRef().rfind("0x", 0) == 0;
-}
-
-void refuse_libtorch1_optimizer(torch::serialize::InputArchive& archive, const std::string& path) {
-#if TORCH_VERSION_MAJOR >= 2
-  if (is_libtorch1_optimizer(archive))
-    throw ConfigError("checkpoint file '" + path +
-                      "' holds an optimizer state written by LibTorch 1.x, which LibTorch " +
-                      TORCH_VERSION +
-                      " cannot read (its keys are hexadecimal tensor addresses): resume the run "
-                      "with an areq built against LibTorch 1.x (the Debian route); eval and "
-                      "export read the checkpoint with either build");
-#else
-  (void)archive, (void)path;
-#endif
 }
 
 }  // namespace
@@ -382,10 +369,14 @@ void QLearner::load(const std::string& dir, bool for_training) {
   load_module(*mixer_, "mixer.pt");
   load_module(*target_mixer_, "target_mixer.pt");
   load_archive(file("optimizer.pt"), device_, [&](torch::serialize::InputArchive& a) {
-    if (for_training) {
-      refuse_libtorch1_optimizer(a, file("optimizer.pt"));
-    } else if (TORCH_VERSION_MAJOR >= 2 && is_libtorch1_optimizer(a)) {
-      return;  // evaluation uses no optimizer state
+    if (is_unreadable_libtorch1_optimizer(a)) {
+      if (!for_training) return;  // evaluation uses no optimizer state
+      throw ConfigError("checkpoint file '" + file("optimizer.pt") +
+                        "' holds an optimizer state written by LibTorch 1.x, which LibTorch " +
+                        TORCH_VERSION +
+                        " cannot read (its keys are hexadecimal tensor addresses): resume the "
+                        "run with an areq built against LibTorch 1.x (the Debian route); eval "
+                        "and export read the checkpoint with either build");
     }
     optimizer_->load(a);
   });

@@ -53,6 +53,7 @@ std::string utc_now() {
 }  // namespace
 
 nlohmann::json provenance_entry(const RunConfig& config, int64_t t_env) {
+  const std::string library = loaded_libtorch();
   return {{"started_at", utc_now()},
           {"t_env", t_env},
           {"areq_version", AREQ_VERSION},
@@ -63,8 +64,8 @@ nlohmann::json provenance_entry(const RunConfig& config, int64_t t_env) {
           {"libtorch_headers", std::to_string(TORCH_VERSION_MAJOR) + "." +
                                    std::to_string(TORCH_VERSION_MINOR) + "." +
                                    std::to_string(TORCH_VERSION_PATCH)},
-          {"libtorch_library", loaded_libtorch()},
-          {"torch_package", torch_package_version_of(loaded_libtorch())},
+          {"libtorch_library", library},
+          {"torch_package", torch_package_version_of(library)},
           {"host_cpu", host_cpu()},
           {"host_cores", std::thread::hardware_concurrency()},
           {"torch_threads", at::get_num_threads()},
